@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import sys
+import warnings
 from collections.abc import Callable
 from functools import lru_cache
 from pathlib import Path
@@ -19,7 +21,25 @@ def _pyplot():
     name = _cjk_font(font_manager)
     if name is not None:  # Japanese block names need a font with CJK glyphs
         plt.rcParams["font.family"] = [name, "DejaVu Sans"]
+    else:  # one note instead of a warning per missing glyph
+        warnings.filterwarnings("ignore", message=r"Glyph \d+ .* missing from font", category=UserWarning)
     return plt
+
+
+NO_CJK_NOTE = ("note: no CJK font is installed (Debian: fonts-ipafont-gothic), so the plots draw "
+               "Japanese names as boxes")
+
+
+@lru_cache(maxsize=1)
+def _note_missing_font() -> None:
+    print(NO_CJK_NOTE, file=sys.stderr)  # once per process
+
+
+def _check_glyphs(plt, texts) -> None:
+    """Japanese names with no CJK font to draw them: say so once, rather than a warning per glyph."""
+    if plt.rcParams["font.family"][0] not in CJK_FONTS and any(
+            ord(ch) > 0x2E7F for text in texts for ch in str(text)):
+        _note_missing_font()
 
 
 CJK_FONTS = ("Noto Sans CJK JP", "IPAexGothic", "IPAGothic", "IPAPGothic", "TakaoGothic",
@@ -52,6 +72,7 @@ def trajectory_png(path: Path, result: RunResult, draw_map: Callable | None, tit
     if "true_x" in cols:
         ax.plot(cols["true_x"], cols["true_y"], color="#1f77b4", lw=1.6, label="true path")
     ax.plot(cols["x"], cols["y"], color="#d62728", lw=1.0, ls="--", label="estimated path")
+    _check_glyphs(plt, [title] + [ev["block"] for ev in result.trace.of_type("block_start")])
     for k, ev in enumerate(result.trace.of_type("block_start")):
         x, y = ev["x"], ev["y"]
         ax.plot([x], [y], marker="o", ms=4, color="black", zorder=5)

@@ -2,9 +2,9 @@
 
 Prints: simulated seconds per wall second of `aek run courses/out_2010.aek`
 (the whole product: interpreter, runtime tasks, sensors, plant, pymunk), best
-of three runs; the wall time the simulator's physics took inside that run
-(terrain contact, seesaw, NXTway-GS plant, pymunk, measured around
-`SimRobot._sync`) and the rest (control, sensors, interpreter, trace); and the
+of five runs, as this machine's speed drifts from minute to minute; the wall
+time the simulator's physics took inside that run (terrain contact, seesaw,
+NXTway-GS plant, pymunk, measured around `SimRobot._sync`) and the rest (control, sensors, interpreter, trace); and the
 floor the issue asks for: stepping the same pymunk spaces for the same number
 of steps with no control. Targets: at least 100x real time on one core, and
 control, sensors and interpreter together costing no more than the physics.
@@ -25,7 +25,8 @@ ROOT = Path(__file__).resolve().parents[1]
 def main() -> None:
     loaded = load(str(ROOT / "courses" / "out_2010.aek"))
     best = None
-    for _ in range(3):
+    dry_run(loaded, seed=1, time_limit_s=2.0)  # caches warm: raster, spot table, imports
+    for _ in range(5):
         t = time.perf_counter()
         candidate = dry_run(loaded, seed=1)
         wall = time.perf_counter() - t
@@ -36,18 +37,23 @@ def main() -> None:
     steps = [ms / 1000 for ms, n in sorted(run.robot.step_sizes.items()) for _ in range(n)]
     robot = SimRobot(run.map, "out")
     spaces = [robot.world.space] + [board.space for _, board, _ in robot.seesaws.values()]
-    t = time.perf_counter()
-    for dt in steps:
-        for space in spaces:
-            space.step(dt)
-    floor = time.perf_counter() - t
+    floor = physics = float("inf")
     plant = robot.plant
-    t = time.perf_counter()
-    for dt in steps:
-        plant.step(dt)
-        for space in spaces:
-            space.step(dt)
-    physics = time.perf_counter() - t
+    for _ in range(3):
+        t = time.perf_counter()
+        for dt in steps:
+            for space in spaces:
+                space.step(dt)
+        floor = min(floor, time.perf_counter() - t)
+        upright = plant.snapshot()  # with no control the body falls; stand it up again, so every
+        t = time.perf_counter()     # step integrates, as in the run
+        for dt in steps:
+            plant.step(dt)
+            if plant.fallen:
+                plant.restore(upright)
+            for space in spaces:
+                space.step(dt)
+        physics = min(physics, time.perf_counter() - t)
     print(f"physics steps: {len(steps)} ({', '.join(f'{n} of {ms} ms' for ms, n in sorted(run.robot.step_sizes.items()))})")
     print(f"full OUT dry run: {sim_s:.1f} s simulated ({run.summary['result']}, "
           f"{run.summary['reason']}) in {best:.3f} s")
@@ -58,7 +64,8 @@ def main() -> None:
           "   (target <= 1)")
     print(f"floor, pymunk spaces alone:           {sim_s / floor:8.1f} x real time")
     print(f"physics, pymunk + NXTway-GS plant:    {sim_s / physics:8.1f} x real time")
-    print(f"dry run / floor (time ratio):         {best / floor:8.1f}")
+    print(f"dry run / floor (time ratio):         {best / floor:8.1f}"
+          "   (the same on a faster or slower machine: 100 x needs a floor of 100 x this)")
 
 if __name__ == "__main__":
     main()

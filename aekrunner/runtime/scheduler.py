@@ -152,11 +152,13 @@ class Scheduler:
         clock = time.perf_counter if self.timing else None
         while now < end and not self.stop_requested:
             state.time_ms = now
-            if clock is not None:
+            if clock is not None:  # one clock read per task and one more per instant
+                t0 = clock()
                 for task in slots[i]:
-                    t0 = clock()
                     task.tick()
-                    el = clock() - t0
+                    t1 = clock()
+                    el = t1 - t0
+                    t0 = t1
                     task.calls += 1
                     task.wall_total_s += el
                     if el > task.wall_max_s:

@@ -6,7 +6,8 @@ pixel, row 0 along the field's bottom edge (y = 0) and column 0 along x = 0. The
 mystery ring are anti-aliased: a pixel takes the share of paint given by a one-pixel ramp on its
 exact distance to the line's centre, so an edge falls where it is to a fraction of a pixel. A
 summed-area table makes the average over the sensor's spot O(1) at any position, however small the
-spot. Rasters are cached per process and on disk, keyed by the map's digest and RASTER_VERSION.
+spot (`spot` tabulates it for the simulated sensor). Rasters are cached per process and on disk,
+keyed by the map's digest and RASTER_VERSION.
 """
 
 from __future__ import annotations
@@ -317,6 +318,7 @@ class FloorRaster:
         self.sat = np.zeros((rows + 1, cols + 1), dtype=dtype)
         np.cumsum(np.cumsum(image, axis=0, dtype=dtype), axis=1, out=self.sat[1:, 1:])
         self._flat = memoryview(self.sat.reshape(-1))  # Python ints, faster than ndarray.item
+        self._rows, self._cols, self._stride = rows, cols, cols + 1
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -334,30 +336,26 @@ class FloorRaster:
         the field is left out, and a spot wholly off it reads `outside`."""
         if spot_mm <= 0:
             return self.reflectance(x_mm, y_mm)
-        rows, cols = self.image.shape
+        rows, cols = self._rows, self._cols
         px = self.mm_per_px
         a, u, v = spot_mm * SQUARE_PER_DIAMETER / 2 / px, x_mm / px, y_mm / px
-        # clipped to the field; conditionals, not min/max: this runs every 4 ms of simulated time
-        x0 = u - a if u > a else 0.0
-        y0 = v - a if v > a else 0.0
-        x1 = u + a if u + a < cols else float(cols)
-        y1 = v + a if v + a < rows else float(rows)
-        if x1 <= x0 or y1 <= y0:
-            return self.outside
+        x0, x1, y0, y1 = u - a, u + a, v - a, v + a
+        i0, i1, j0, j1 = int(x0), int(x1), int(y0), int(y1)
+        if not (x0 > 0.0 and y0 > 0.0 and x1 < cols and y1 < rows):
+            # clipped to the field (the common case, wholly inside, skips all of this)
+            x0 = u - a if u > a else 0.0
+            y0 = v - a if v > a else 0.0
+            x1 = u + a if u + a < cols else float(cols)
+            y1 = v + a if v + a < rows else float(rows)
+            if x1 <= x0 or y1 <= y0:
+                return self.outside
+            i0, i1, j0, j1 = (min(int(x0), cols - 1), min(int(x1), cols - 1),
+                              min(int(y0), rows - 1), min(int(y1), rows - 1))
         # the summed-area table bilinearly interpolated at the four corners (exact for an image
         # constant on each pixel), written out and read through a flat view
         S = self._flat
-        i0, i1, j0, j1 = int(x0), int(x1), int(y0), int(y1)
-        if i0 >= cols:
-            i0 = cols - 1
-        if i1 >= cols:
-            i1 = cols - 1
-        if j0 >= rows:
-            j0 = rows - 1
-        if j1 >= rows:
-            j1 = rows - 1
         f0, f1, g0, g1 = x0 - i0, x1 - i1, y0 - j0, y1 - j1
-        w = cols + 1
+        w = self._stride
         r0, r1 = j0 * w, j1 * w
         s0, s1 = r0 + w, r1 + w
         a00, a01, a10, a11 = S[r0 + i0], S[r0 + i0 + 1], S[s0 + i0], S[s0 + i0 + 1]
@@ -430,15 +428,46 @@ def cache_path(cmap: CourseMap, mm_per_px: float = MM_PER_PX, directory: Path | 
     return (directory or cache_dir()) / f"floor-v{RASTER_VERSION}-{mm_per_px:g}mm-{cmap.digest()}.npz"
 
 
-def _read(path: Path, digest: str, px: float, shape: tuple[int, int]) -> np.ndarray | None:
+def read_npz(path: Path, stats: CacheStats) -> dict[str, np.ndarray] | None:
+    """The arrays of a cache file, or None when it is missing or cannot be read (counted as a bad
+    file: it is rebuilt, never a crash)."""
     if not path.exists():
         return None
     try:
         with np.load(path, allow_pickle=False) as z:
-            image = z["image"]
-            ok = (str(z["digest"]) == digest and int(z["version"]) == RASTER_VERSION
-                  and float(z["mm_per_px"]) == px and image.dtype == np.uint8 and image.shape == shape)
-    except Exception:  # a damaged cache file of any kind is rebuilt, never a crash
+            return {name: z[name] for name in z.files}
+    except Exception:  # a damaged cache file of any kind
+        stats.bad_files += 1
+        return None
+
+
+def write_npz(path: Path, stats: CacheStats, prefix: str, **arrays: np.ndarray) -> None:
+    """Save a cache file atomically (readers see the old file or the whole new one); a cache that
+    cannot be written only costs the next run a rebuild."""
+    tmp = None
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=prefix, suffix=".tmp")
+        with os.fdopen(fd, "wb") as f:
+            np.savez_compressed(f, **arrays)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+        stats.disk_writes += 1
+    except OSError:
+        if tmp is not None and os.path.exists(tmp):
+            os.unlink(tmp)
+
+
+def _read(path: Path, digest: str, px: float, shape: tuple[int, int]) -> np.ndarray | None:
+    z = read_npz(path, STATS)
+    if z is None:
+        return None
+    try:
+        image = z["image"]
+        ok = (str(z["digest"]) == digest and int(z["version"]) == RASTER_VERSION
+              and float(z["mm_per_px"]) == px and image.dtype == np.uint8 and image.shape == shape)
+    except (KeyError, TypeError, ValueError):
         ok = False
     if not ok:
         STATS.bad_files += 1
@@ -447,20 +476,8 @@ def _read(path: Path, digest: str, px: float, shape: tuple[int, int]) -> np.ndar
 
 
 def _write(path: Path, image: np.ndarray, digest: str, px: float) -> None:
-    tmp = None
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=".floor-", suffix=".tmp")
-        with os.fdopen(fd, "wb") as f:
-            np.savez_compressed(f, image=image, digest=np.array(digest), version=np.array(RASTER_VERSION),
-                                mm_per_px=np.array(px))
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, path)   # atomic: readers see the old file or the whole new one
-        STATS.disk_writes += 1
-    except OSError:
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
+    write_npz(path, STATS, ".floor-", image=image, digest=np.array(digest),
+              version=np.array(RASTER_VERSION), mm_per_px=np.array(px))
 
 
 def floor_raster(cmap: CourseMap, mm_per_px: float = MM_PER_PX, *, disk: bool = True,
@@ -486,9 +503,12 @@ def floor_raster(cmap: CourseMap, mm_per_px: float = MM_PER_PX, *, disk: bool = 
 
 
 def clear_memory_cache() -> None:
-    """Forget the rasters and polylines held by this process (the disk cache stays)."""
+    """Forget the rasters, spot tables and polylines held by this process (the disk cache stays)."""
+    from .spot import clear_memory_cache as clear_spots
+
     _MEMORY.clear()
     _POLYLINES.clear()
+    clear_spots()
 
 
 # ---- the picture ----------------------------------------------------------------------------------

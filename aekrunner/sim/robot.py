@@ -22,6 +22,7 @@ from .params import PlantParams
 from .raster import HEIGHT, floor_raster
 from .seesaw import SeesawBoard
 from .sensors import LightModel, Sensors
+from .spot import spot_table
 from .world import OBSTACLE, PARTITION, WALL, World
 
 STEP_S = 0.004
@@ -136,6 +137,10 @@ class SimRobot:
         self.sensors = Sensors(self.faults, self.rng, light, gyro_offset=gyro_offset)
         self.light_model = self.sensors.light_model
         self._light_ahead, self._light_spot = self.light_model.mount_ahead_mm, self.light_model.spot_mm
+        self._spot = spot_table(self.raster, self._light_spot).sample  # the raster's spot mean, tabulated
+        # read every 4 ms: bound once
+        self._light, self._gyro, self._battery = self.sensors.light, self.sensors.gyro, self.sensors.battery_mv
+        self._pose = self.plant.pose_mm_deg
         self._contrast = self._white - self._black
         self._field = (cmap.field.width_mm, cmap.field.height_mm)
         self.terrain = TerrainIndex(cmap)
@@ -189,21 +194,20 @@ class SimRobot:
     def gyro_raw(self) -> float:
         if self._pending:
             self._sync()
-        return self.sensors.gyro(self.plant.pitch_rate_rad_s, self._t_ms / 1000)
+        return self._gyro(self.plant.pitch_rate_rad_s, self._t_ms / 1000)
 
     def battery_mv(self) -> float:
-        return self.sensors.battery_mv(self._t_ms / 1000)
+        return self._battery(self._t_ms / 1000)
 
     def light_raw(self) -> float:
         if self._pending:
             self._sync()
-        x, y, heading = self.plant.pose_mm_deg()
+        x, y, heading = self._pose()
         h = math.radians(heading)
         ahead = self._light_ahead
-        refl = self.raster.sample(x + ahead * math.cos(h), y + ahead * math.sin(h), self._light_spot)
-        darkness = (self._white - refl) / self._contrast
+        refl = self._spot(x + ahead * math.cos(h), y + ahead * math.sin(h))
         t = self._t_ms / 1000
-        return self.sensors.light(darkness, t, self.sensors.battery_mv(t))
+        return self._light((self._white - refl) / self._contrast, t, self._battery(t))
 
     def sonar_mm(self) -> float:
         if self._pending:
