@@ -125,6 +125,8 @@ class SpotTable:
         if not (lo < u < self._hi_u and lo < v < self._hi_v):
             return self.raster.sample(x_mm, y_mm, self.spot_mm)
         o0, o1 = self._o0, self._o1
+        # the node below and the share of the way to the next, for u and then for v: written out
+        # twice, as a helper call would cost more than the lookup it serves
         m = int(u)
         f = u - m
         if f < o0:

@@ -58,6 +58,7 @@ class World:
         space.add(self.body, self.shape)
         self._names: dict[pymunk.Shape, str] = {}
         self._near: set[tuple[int, int]] | None = None
+        self._boxes: list[tuple[float, float, float, float]] | None = None  # static shapes' boxes
         self._last_dt: float | None = None  # length of the previous step, see `step`
         self.awake = True
         for kind in (PARTITION, WALL, OBSTACLE):
@@ -70,7 +71,7 @@ class World:
         shape.friction = 0.0
         self._names[shape] = name
         self.space.add(shape)
-        self._near = None
+        self._near = self._boxes = None
 
     GRID_MM = 50.0
 
@@ -174,4 +175,15 @@ class World:
     def sonar(self, start: Point, heading_deg: float, max_mm: float, beam_deg: float) -> float:
         """The nearest echo in a beam, sampled by five rays across its width."""
         half = beam_deg / 2
-        return min(self.ray(start, heading_deg + k * half / 2, max_mm) for k in (-2, -1, 0, 1, 2))
+        angles = [heading_deg + k * half / 2 for k in (-2, -1, 0, 1, 2)]
+        # the rays lie in the box around their ends: with no shape's box touching it, none can hit
+        xs = [start[0]] + [start[0] + max_mm * math.cos(math.radians(a)) for a in angles]
+        ys = [start[1]] + [start[1] + max_mm * math.sin(math.radians(a)) for a in angles]
+        x0, x1, y0, y1 = min(xs), max(xs), min(ys), max(ys)
+        if self._boxes is None:
+            self._boxes = [(bb.left, bb.right, bb.bottom, bb.top)
+                           for bb in (shape.cache_bb() for shape in self._names)]
+        if not any(left <= x1 and x0 <= right and bottom <= y1 and y0 <= top
+                   for left, right, bottom, top in self._boxes):
+            return math.inf
+        return min(self.ray(start, a, max_mm) for a in angles)

@@ -22,16 +22,6 @@ def floor() -> FloorRaster:
     return FloorRaster(render_floor(M), raster.MM_PER_PX, M.digest(), outside=WHITE)
 
 
-@pytest.fixture
-def cache(tmp_path, monkeypatch):
-    """A private disk cache and empty memory caches, with counters from zero."""
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
-    raster.clear_memory_cache()
-    monkeypatch.setattr(raster, "STATS", raster.CacheStats())
-    yield tmp_path / "xdg" / "aekrunner"
-    raster.clear_memory_cache()
-
-
 def test_the_raster_covers_the_field_at_2_mm(floor):
     assert floor.shape == (1820, 2730) and floor.image.dtype == np.uint8
     assert floor.mm_per_px == 2.0

@@ -102,6 +102,19 @@ def test_sonar_sees_a_partition_at_30_cm_and_not_at_60_cm():
     assert near.sonar_mm() <= 450 < far.sonar_mm()
 
 
+@pytest.fixture(scope="module")
+def in_world():
+    return SimRobot(builtin_map("etrobo2010"), "in", layout="p1-p3").world
+
+
+@settings(max_examples=200, deadline=None)
+@given(x=st.floats(0, 5460), y=st.floats(0, 3640), heading=st.floats(-360, 360))
+def test_the_sonar_skips_only_beams_that_no_wall_could_echo(in_world, x, y, heading):
+    world = in_world
+    rays = min(world.ray((x, y), heading + k * 5.0, 2550.0) for k in (-2, -1, 0, 1, 2))
+    assert world.sonar((x, y), heading, 2550.0, 20.0) == rays
+
+
 @pytest.mark.parametrize(("forward", "offset", "climbs"), [
     (70, 8, True),    # the seed's tactic: a positive PWM offset leans the body back
     (70, 0, False),   # the same speed without it pitches forward on the risers and falls

@@ -27,16 +27,6 @@ def table(floor) -> SpotTable:
     return SpotTable(floor, 10.0)
 
 
-@pytest.fixture
-def cache(tmp_path, monkeypatch):
-    """A private disk cache, empty memory caches, counters from zero."""
-    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
-    raster.clear_memory_cache()
-    monkeypatch.setattr(spot, "STATS", raster.CacheStats())
-    yield tmp_path / "xdg" / "aekrunner"
-    raster.clear_memory_cache()
-
-
 def near_the_lines(n: int, seed: int) -> list[tuple[float, float]]:
     rng = np.random.default_rng(seed)
     pts = []
