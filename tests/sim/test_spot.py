@@ -105,3 +105,17 @@ def test_a_damaged_cache_file_is_rebuilt_not_a_crash(cache, damage):
     x, y = near_the_lines(1, 4)[0]
     assert again.sample(x, y) == pytest.approx(r.sample(x, y, size), abs=CLOSE)
     assert good.spot_mm == 10.0 and again.spot_mm == size
+
+
+@settings(max_examples=60, deadline=None)
+@given(data=st.data(), rows=st.integers(1, 70), cols=st.integers(1, 90),
+       spot_mm=st.floats(0.5, 30.0), seed=st.integers(0, 2**32 - 1))
+def test_any_floor_any_spot_the_same_mean(data, rows, cols, spot_mm, seed):
+    rng = np.random.default_rng(seed)
+    image = np.where(rng.random((rows, cols)) < 0.7, 255, rng.integers(0, 256, (rows, cols))).astype(np.uint8)
+    floor = FloorRaster(image, 2.0, f"random-{seed}", outside=1.0)
+    t = SpotTable(floor, spot_mm)
+    for _ in range(30):
+        x = data.draw(st.floats(-10.0, 2.0 * cols + 10.0))
+        y = data.draw(st.floats(-10.0, 2.0 * rows + 10.0))
+        assert t.sample(x, y) == pytest.approx(floor.sample(x, y, spot_mm), abs=CLOSE)
