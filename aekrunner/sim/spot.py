@@ -19,11 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
-from .raster import RASTER_VERSION, SQUARE_PER_DIAMETER, CacheStats, FloorRaster, cache_dir, read_npz, write_npz
+from .raster import (RASTER_VERSION, SQUARE_PER_DIAMETER, CacheStats, FloorRaster, cache_dir, read_npz,
+                     write_npz)
 
 SPOT_VERSION = 1
 
-SHIFT = 5 
+SHIFT = 5                 # 2**SHIFT node intervals per tile side: 16 pixels
 TILE = 1 << SHIFT
 MASK = TILE - 1
 WIDTH = TILE + 1          # nodes per tile row: a tile shares its last row and column with the next
@@ -104,7 +105,8 @@ class SpotTable:
         # the other tiles all at once: each block's own summed-area table (small exact integers),
         # then the weights on both sides give the spot mean at every node
         js, is_ = np.nonzero(~plain)
-        edge = np.pad(image, ((pad, size + half), (pad, size + half)), mode="edge")  # the field's edge extended
+        # the field's edge extended, so that every block can be cut out whole
+        edge = np.pad(image, ((pad, size + half), (pad, size + half)), mode="edge")
         rr = js[:, None] * half + np.arange(size)[None, :]
         cc = is_[:, None] * half + np.arange(size)[None, :]
         blocks = edge[rr[:, :, None], cc[:, None, :]].astype(np.int64)
@@ -162,8 +164,8 @@ _MEMORY: dict[tuple[str, float, float], SpotTable] = {}
 
 
 def cache_path(raster: FloorRaster, spot_mm: float, directory: Path | None = None) -> Path:
-    return ((directory or cache_dir())
-            / f"spot-v{SPOT_VERSION}.{RASTER_VERSION}-{raster.mm_per_px:g}mm-{spot_mm:g}mm-{raster.digest}.npz")
+    name = f"spot-v{SPOT_VERSION}.{RASTER_VERSION}-{raster.mm_per_px:g}mm-{spot_mm:g}mm-{raster.digest}.npz"
+    return (directory or cache_dir()) / name
 
 
 def _save(path: Path, table: SpotTable) -> None:

@@ -33,7 +33,8 @@ def near_the_lines(n: int, seed: int) -> list[tuple[float, float]]:
     for side in ("out", "in"):
         pl = M.course(side, 5.0)
         pick = rng.integers(0, len(pl.x), n)
-        pts += [(pl.x[k] + d, pl.y[k] + e) for k, d, e in zip(pick, rng.uniform(-15, 15, n), rng.uniform(-15, 15, n))]
+        dx, dy = rng.uniform(-15, 15, n), rng.uniform(-15, 15, n)
+        pts += [(pl.x[k] + d, pl.y[k] + e) for k, d, e in zip(pick, dx, dy)]
     return pts
 
 
