@@ -7,14 +7,19 @@ time the simulator's physics took inside that run (terrain contact, seesaw,
 NXTway-GS plant, pymunk, measured around `SimRobot._sync`) and the rest (control, sensors, interpreter, trace); and the
 floor the issue asks for: stepping the same pymunk spaces for the same number
 of steps with no control. Targets: at least 100x real time on one core, and
-control, sensors and interpreter together costing no more than the physics.
+control, sensors and interpreter together costing no more than the physics. Last, the build in
+use (aekrunner/native.py) and, for a compiled build, the same run in plain Python as a baseline.
 """
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
 import time
 from pathlib import Path
 
+from aekrunner import native
 from aekrunner.dryrun import dry_run
 from aekrunner.dsl.load import load
 from aekrunner.sim.robot import SimRobot
@@ -22,16 +27,34 @@ from aekrunner.sim.robot import SimRobot
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def main() -> None:
+def best_run(repeats: int):
+    """(best wall time, its run) of `repeats` full OUT dry runs, caches warmed first."""
     loaded = load(str(ROOT / "courses" / "out_2010.aek"))
-    best = None
+    best = run = None
     dry_run(loaded, seed=1, time_limit_s=2.0)  # caches warm: raster, spot table, imports
-    for _ in range(5):
+    for _ in range(repeats):
         t = time.perf_counter()
         candidate = dry_run(loaded, seed=1)
         wall = time.perf_counter() - t
         if best is None or wall < best:
             best, run = wall, candidate
+    return best, run
+
+
+def plain_python_wall() -> float:
+    """The same run's best of three in a plain-Python process (the baseline of the build)."""
+    env = dict(os.environ, **{native.PURE_ENV: "1"})
+    out = subprocess.run([sys.executable, __file__, "--plain"], capture_output=True, text=True,
+                         env=env, check=True).stdout
+    return float(out)
+
+
+def main() -> None:
+    if sys.argv[1:] == ["--plain"]:
+        print(best_run(3)[0])
+        return
+    best, run = best_run(5)
+    build = native.status()
     physics_in_run = run.robot.physics_wall_s
     sim_s = run.result.t_end_ms / 1000
     steps = [ms / 1000 for ms, n in sorted(run.robot.step_sizes.items()) for _ in range(n)]
@@ -64,8 +87,12 @@ def main() -> None:
           "   (target <= 1)")
     print(f"floor, pymunk spaces alone:           {sim_s / floor:8.1f} x real time")
     print(f"physics, pymunk + NXTway-GS plant:    {sim_s / physics:8.1f} x real time")
-    print(f"dry run / floor (time ratio):         {best / floor:8.1f}"
-          "   (the same on a faster or slower machine: 100 x needs a floor of 100 x this)")
+    print(f"dry run / floor (time ratio):         {best / floor:8.1f}")
+    print(f"build: {build}")
+    if build == "compiled with mypyc":
+        plain = plain_python_wall()
+        print(f"plain Python, the same run:           {sim_s / plain:8.1f} x real time "
+              f"(the compiled build is {plain / best:.2f} x faster)")
 
 if __name__ == "__main__":
     main()

@@ -179,9 +179,9 @@ class Drive:
         self.ticks = 0
         self.saturated_ticks = 0
 
-    def apply(self, left: int, right: int, offset: float = 0.0,
+    def apply(self, left: float, right: float, offset: float = 0.0,
               mixer_saturated: bool = False) -> tuple[int, int]:
-        lim = self.limit
+        lim = float(self.limit)
         sat = mixer_saturated
         if offset:
             left = left + offset

@@ -1,8 +1,9 @@
 """End conditions of a block, and the condition collection that reports which one fired.
 
 The seed's five conditions (area, distance, time, colour, step) plus turned angle and sonar. Each is
-a small class registered in `CONDITIONS` under its kind name, so a new condition is one class here
-(and its grammar rule, AST node, docs, tests), never a new branch in an if-chain.
+a small class registered in `CONDITIONS` under its kind name (the list at the end of the module),
+so a new condition is one class here (and its grammar rule, AST node, docs, tests), never a new
+branch in an if-chain.
 
 Lifecycle: `start(state)` when the block starts (takes the reference values: start time, distance,
 heading; clears windows), then `check(state) -> bool` every drive tick. Checks are level-triggered:
@@ -17,6 +18,8 @@ import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, ClassVar
 
+from mypy_extensions import mypyc_attr
+
 from .geometry import Area, CircleArea, RectArea
 from .light import COLOR_CODES
 
@@ -24,6 +27,7 @@ if TYPE_CHECKING:
     from .state import SharedState
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)  # compiled, and open to Python subclasses
 class Condition:
     """Base of the end conditions."""
 
@@ -46,7 +50,6 @@ def register(cls: type[Condition]) -> type[Condition]:
     return cls
 
 
-@register
 class AreaCondition(Condition):
     """The estimated (x, y) lies in a rectangle or circle."""
 
@@ -69,7 +72,6 @@ class AreaCondition(Condition):
         return self.area.contains(state.x, state.y)
 
 
-@register
 class DistanceCondition(Condition):
     """The robot has travelled `mm` since block start (signed odometer, so backing up counts
     as negative travel; the condition takes the magnitude)."""
@@ -89,7 +91,6 @@ class DistanceCondition(Condition):
         return abs(state.distance - self._d0) >= self.mm
 
 
-@register
 class TimeCondition(Condition):
     """`ms` of simulated time have passed since block start."""
 
@@ -108,7 +109,6 @@ class TimeCondition(Condition):
         return state.time_ms - self._t0 >= self.ms
 
 
-@register
 class ColorCondition(Condition):
     """The classified colour (see `light`) equals `color` for `samples` consecutive checks."""
 
@@ -138,7 +138,6 @@ class ColorCondition(Condition):
         return self._run >= self.samples
 
 
-@register
 class StepCondition(Condition):
     """A step hit: the standard deviation of the gyro over the last `window` samples exceeds
     `threshold` (gyro units). Population standard deviation; nothing fires until the window has
@@ -206,7 +205,6 @@ class StepCondition(Condition):
         return self.add(state.gyro) > self.threshold
 
 
-@register
 class TurnedCondition(Condition):
     """The heading has changed by at least `deg` (either way) since block start."""
 
@@ -225,7 +223,6 @@ class TurnedCondition(Condition):
         return abs(state.heading - self._h0) >= self.deg
 
 
-@register
 class SonarCondition(Condition):
     """The ultrasonic sensor reads less than `mm` (no echo reads as infinity, never fires)."""
 
@@ -268,3 +265,10 @@ class ConditionSet:
             if conds[i].check(state) and fired < 0:
                 fired = i
         return fired
+
+
+# registered here, not by a class decorator, which would keep the class from being compiled
+# (see aekrunner/native.py)
+for _cls in (AreaCondition, DistanceCondition, TimeCondition, ColorCondition, StepCondition,
+             TurnedCondition, SonarCondition):
+    register(_cls)

@@ -20,6 +20,8 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING, ClassVar
 
+from mypy_extensions import mypyc_attr
+
 from .geometry import wrap180
 
 if TYPE_CHECKING:
@@ -30,6 +32,7 @@ def _clamp(value: float, limit: float) -> float:
     return limit if value > limit else (-limit if value < -limit else value)
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)  # compiled, and open to Python subclasses
 class Controller:
     """Base of the drive controllers."""
 
@@ -57,7 +60,6 @@ def register(cls: type[Controller]) -> type[Controller]:
     return cls
 
 
-@register
 class LineTrace(Controller):
     """PD (optionally PID) line trace on one edge of the line, at a fixed forward speed."""
 
@@ -99,7 +101,6 @@ class LineTrace(Controller):
         state.turn = self.edge_sign * _clamp(u, self.turn_limit)
 
 
-@register
 class NavigateTo(Controller):
     """Drive toward a point: PD on the bearing error to it, at a fixed forward speed."""
 
@@ -137,7 +138,6 @@ class NavigateTo(Controller):
         state.turn = _clamp(u, self.turn_limit)
 
 
-@register
 class Turn(Controller):
     """Spin in place to an absolute heading, or by a relative angle, within a tolerance.
 
@@ -180,7 +180,6 @@ class Turn(Controller):
             state.turn = _clamp(self.p * e, self.speed)
 
 
-@register
 class Straight(Controller):
     """Drive straight, holding the heading the block started with (PD on the heading error)."""
 
@@ -209,7 +208,6 @@ class Straight(Controller):
         state.turn = _clamp(u, self.turn_limit)
 
 
-@register
 class Stop(Controller):
     """Stand still: forward 0, turn 0 (a balancing robot keeps balancing)."""
 
@@ -221,7 +219,6 @@ class Stop(Controller):
         state.turn = 0.0
 
 
-@register
 class Scan(Controller):
     """Spin in place at the block's speed (direction +1 = left / CCW, -1 = right / CW) while the
     partition-search task records sonar hits. Marks a new scan in the shared state."""
@@ -248,3 +245,9 @@ class Scan(Controller):
 
     def stop(self, state: SharedState) -> None:
         state.scan_active = False
+
+
+# registered here, not by a class decorator, which would keep the class from being compiled
+# (see aekrunner/native.py)
+for _cls in (LineTrace, NavigateTo, Turn, Straight, Stop, Scan):
+    register(_cls)

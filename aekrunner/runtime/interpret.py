@@ -322,6 +322,7 @@ class Interpreter:
 
     def _on_end(self, fired: int) -> None:
         b = self.plan.items[self.current]
+        assert isinstance(b, P.Block)  # only a block runs until an end condition fires
         self._flush_corrections()
         self._close_block(fired)
         cond = b.conditions[fired] if fired < len(b.conditions) else None
@@ -356,6 +357,7 @@ class Interpreter:
                                    f"{self.time_limit_ms / 1000:g} s")
         self._flush_corrections()
         self.scheduler.shutdown()
+        assert self.outcome is not None  # the loop above always ends with one
         result, reason = self.outcome
         return RunResult(
             result=result, reason=reason, t_end_ms=self.now() - start, trace=self.trace,

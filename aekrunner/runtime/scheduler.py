@@ -28,11 +28,14 @@ import time
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, ClassVar
 
+from mypy_extensions import mypyc_attr
+
 if TYPE_CHECKING:
     from .hal import Robot
     from .state import SharedState
 
 
+@mypyc_attr(allow_interpreted_subclasses=True)  # compiled, and open to Python subclasses
 class Task:
     """Base class of the periodic tasks. It owns the lifecycle; subclasses fill in the steps.
 
@@ -45,8 +48,8 @@ class Task:
     reads: ClassVar[tuple[str, ...]] = ()
     writes: ClassVar[tuple[str, ...]] = ()
 
-    def __init__(self, period_ms: int, priority: int) -> None:
-        if period_ms <= 0 or int(period_ms) != period_ms:
+    def __init__(self, period_ms: float, priority: int) -> None:
+        if period_ms <= 0 or int(period_ms) != period_ms:  # 4.0 is fine, 4.5 is not
             raise ValueError(f"period_ms must be a positive integer, got {period_ms!r}")
         self.period_ms = int(period_ms)
         self.priority = priority
@@ -64,15 +67,17 @@ class Task:
 
     def tick(self) -> None:
         if not self.running:
-            self.running = True
-            self.start()
-            self.tick = self.update  # from now on the scheduler calls update directly
+            self.begin()
         self.update()
+
+    def begin(self) -> None:
+        """Mark the task running and run `start()` (the first tick does this)."""
+        self.running = True
+        self.start()
 
     def shutdown(self) -> None:
         if self.running:
-            self.running = False
-            self.__dict__.pop("tick", None)  # a restart runs start() again
+            self.running = False  # a restart runs start() again
             self.stop()
 
     # -- steps for subclasses -------------------------------------------------------------
@@ -155,7 +160,9 @@ class Scheduler:
             if clock is not None:  # one clock read per task and one more per instant
                 t0 = clock()
                 for task in slots[i]:
-                    task.tick()
+                    if not task.running:
+                        task.begin()
+                    task.update()
                     t1 = clock()
                     el = t1 - t0
                     t0 = t1
@@ -165,7 +172,9 @@ class Scheduler:
                         task.wall_max_s = el
             else:
                 for task in slots[i]:
-                    task.tick()
+                    if not task.running:
+                        task.begin()
+                    task.update()
                     task.calls += 1
             k = span[i]
             if now + k * dt > end:  # never past the end the caller asked for

@@ -33,11 +33,12 @@ class Trace:
     @property
     def columns(self) -> dict[str, list]:
         """One list per field, in sample order."""
-        if self._columns_rows != len(self.rows):
+        columns = self._columns
+        if columns is None or self._columns_rows != len(self.rows):
             cols = list(zip(*self.rows)) if self.rows else [()] * len(self.fields)
-            self._columns = {f: list(c) for f, c in zip(self.fields, cols)}
+            self._columns = columns = {f: list(c) for f, c in zip(self.fields, cols)}
             self._columns_rows = len(self.rows)
-        return self._columns
+        return columns
 
     def event(self, t_ms: int, type_: str, **data: object) -> dict:
         ev = {"t_ms": t_ms, "type": type_, **data}

@@ -21,6 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .heights import seesaw_height, slope_height, stairs_height
 from .maps import Arc, CourseMap, Straight
 
 RASTER_VERSION = 1
@@ -109,55 +110,11 @@ class Terrain:
 FLAT = Terrain()
 
 
-# Each obstacle's surface in its own frame (u along its heading from its origin, v to its left), as
-# a bare height (None off the obstacle): the wheel-contact search asks for dozens of points per
-# physics step, so the shape is read once and no Terrain is built.
-def _slope_height(ob) -> Callable[[float, float, float | None], float | None]:
-    length, half, ramp, top, rise = ob.length_mm, ob.width_mm / 2, ob.ramp_mm, ob.top_mm, ob.rise_mm
-
-    def height(u: float, v: float, tilt: float | None) -> float | None:
-        if not (0.0 <= u <= length and -half <= v <= half):
-            return None
-        if u < ramp:
-            return rise * u / ramp
-        if u <= ramp + top:
-            return rise
-        return rise * (length - u) / ramp
-    return height
-
-
-def _seesaw_height(ob) -> Callable[[float, float, float | None], float | None]:
-    half_len, half, pivot, thick, tip = ob.length_mm / 2, ob.width_mm / 2, ob.pivot_height_mm, \
-        ob.thickness_mm, ob.tip_deg
-
-    def height(u: float, v: float, tilt: float | None) -> float | None:
-        t = math.radians(tip if tilt is None else tilt)
-        if abs(u) > half_len * math.cos(t) or abs(v) > half:
-            return None
-        return pivot + u * math.tan(t) + thick
-    return height
-
-
-def _stairs_height(ob) -> Callable[[float, float, float | None], float | None]:
-    half = ob.width_mm / 2
-    steps = [(step.depth_mm, step.height_mm) for step in ob.steps]
-
-    def height(u: float, v: float, tilt: float | None) -> float | None:
-        if u < 0.0 or abs(v) > half:
-            return None
-        for depth, h in steps:
-            if u <= depth:
-                return h
-            u -= depth
-        return None
-    return height
-
-
-HEIGHT = {"slope": _slope_height, "seesaw": _seesaw_height, "stairs": _stairs_height}
+# the bare height functions live in `heights` (compiled: the physics asks for dozens a step)
 
 
 def _slope(ob, u: float, v: float, tilt: float | None) -> Terrain | None:
-    h = _slope_height(ob)(u, v, tilt)
+    h = slope_height(ob)(u, v, tilt)
     if h is None:
         return None
     p = ob.angle_deg if u < ob.ramp_mm else (0.0 if u <= ob.ramp_mm + ob.top_mm else -ob.angle_deg)
@@ -165,14 +122,14 @@ def _slope(ob, u: float, v: float, tilt: float | None) -> Terrain | None:
 
 
 def _seesaw(ob, u: float, v: float, tilt: float | None) -> Terrain | None:
-    h = _seesaw_height(ob)(u, v, tilt)
+    h = seesaw_height(ob)(u, v, tilt)
     if h is None:
         return None
     return Terrain(ob.name, ob.kind, h, ob.tip_deg if tilt is None else tilt, ob.heading_deg % 360.0)
 
 
 def _stairs(ob, u: float, v: float, tilt: float | None) -> Terrain | None:
-    h = _stairs_height(ob)(u, v, tilt)
+    h = stairs_height(ob)(u, v, tilt)
     return None if h is None else Terrain(ob.name, ob.kind, h, 0.0, ob.heading_deg % 360.0)
 
 

@@ -17,9 +17,10 @@ import numpy as np
 
 from . import disturb
 from .dynamics import Plant
-from .maps import CourseMap
+from .heights import HEIGHT
+from .maps import CourseMap, Seesaw, Slope, Stairs
 from .params import PlantParams
-from .raster import HEIGHT, floor_raster
+from .raster import floor_raster
 from .seesaw import SeesawBoard
 from .sensors import LightModel, Sensors
 from .spot import spot_table
@@ -42,7 +43,7 @@ class TerrainIndex:
         self.items = []
         for ob in cmap.obstacles:
             height = HEIGHT.get(ob.kind)
-            if height is None:
+            if height is None or not isinstance(ob, (Slope, Seesaw, Stairs)):  # a mystery circle is flat
                 continue
             (ox, oy), *_ = ob.box()
             h = math.radians(ob.heading_deg)
@@ -163,7 +164,7 @@ class SimRobot:
         self._slip = [0.0, 0.0]   # encoder degrees counted beyond the rolled ground, per wheel
         self._spin = [0.0, 0.0]   # of a spin under way: the degrees still to come
         self._pwm = (0, 0)
-        self._pwm_applied = None
+        self._pwm_new = False  # set_pwm was called since the plant last took a command
         self._slope = 0.0
         self._t_ms = 0
         self._phys_ms = 0
@@ -222,6 +223,7 @@ class SimRobot:
         if self._pending:
             self._sync()
         self._pwm = (left, right)
+        self._pwm_new = True
 
     def advance(self, dt_ms: int) -> None:
         """The clock moves now; the physics catches up lazily, in steps of up to 4 ms, when the
@@ -304,19 +306,19 @@ class SimRobot:
                 board.step(dt, u if on else None, self._mass)
                 moving = moving or abs(board.body.angular_velocity) >= 1e-9
                 self._tilts[name] = board.angle_deg
-                if board.tipped and not getattr(board, "reported", False):
+                if board.tipped and not board.reported:
                     board.reported = True
                     self.events.append(Event(self._phys_ms, "seesaw_tipped", {"name": name}))
             self._board_moving = moving
-        if self._pwm is not self._pwm_applied:  # a new command (the battery sags slowly)
+        if self._pwm_new:  # a new command (the battery sags slowly)
             p.set_pwm(self._pwm[0], self._pwm[1], self.battery_mv())
-            self._pwm_applied = self._pwm
+            self._pwm_new = False
         p.step(dt)
         px, py, ph = p.pose_mm_deg()
         blocked = self.world.follow(px, py, ph, dt)
         if blocked and self.contact is None:
-            c = self.world.contacts[-1] if self.world.contacts else None
-            self.contact = f"{c.kind} {c.name}" if c else "an obstacle"
+            last = self.world.contacts[-1] if self.world.contacts else None
+            self.contact = f"{last.kind} {last.name}" if last else "an obstacle"
             self.events.append(Event(self._phys_ms, "contact", {"with": self.contact}))
         if blocked:
             bx, by, bh = self.world.pose()

@@ -33,6 +33,7 @@ class SeesawBoard:
         space.add(body, pivot, limit, self.damping)
         self.body = body
         self.tipped = False
+        self.reported = False  # the run has told of the tip
 
     @property
     def angle_deg(self) -> float:

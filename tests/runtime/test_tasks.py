@@ -1,8 +1,16 @@
 """The concrete tasks on the kinematic fake, and their declared shared-state access."""
 
+import functools
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
+
+import aekrunner.runtime.state
+from aekrunner import native
 
 from aekrunner.runtime.balancer import Balancer, DirectDrive, Drive
 from aekrunner.runtime.conditions import (
@@ -214,6 +222,30 @@ class Recorder:
         setattr(self._target, name, value)
 
 
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@functools.cache
+def _plain_python_report() -> str:
+    env = dict(os.environ, **{native.PURE_ENV: "1"})
+    r = subprocess.run([sys.executable, "-m", "pytest", "-p", "no:cacheprovider", "-q", "-rA",
+                        str(Path(__file__).relative_to(ROOT)), "-k", "declarations_match"],
+                       capture_output=True, text=True, cwd=ROOT, env=env, timeout=600)
+    return r.stdout + r.stderr
+
+
+def _ran_in_plain_python(request) -> bool:
+    """In a compiled build, check that this test passed in a plain-Python process instead.
+
+    The `Recorder` proxy stands in for a SharedState, and compiled code checks its arguments'
+    types, so it refuses the proxy. The declarations are the same code either way."""
+    if aekrunner.runtime.state.__file__.endswith(".py"):
+        return False
+    report = _plain_python_report()
+    assert f"PASSED {request.node.nodeid}" in report, report[-3000:]
+    return True
+
+
 def test_declarations_name_real_fields():
     groups = [BalanceTask, LightTask, LocalizationTask, PartitionTask,
               *CONTROLLERS.values(), *CONDITIONS.values()]
@@ -222,7 +254,9 @@ def test_declarations_name_real_fields():
         assert set(getattr(cls, "writes", ())) <= set(FIELDS), cls
 
 
-def test_task_declarations_match_what_they_touch():
+def test_task_declarations_match_what_they_touch(request):
+    if _ran_in_plain_python(request):
+        return
     robot = KinematicRobot(walls=[((300.0, 150.0), (300.0, 400.0))])
     state = SharedState()
     corr = CorrectionSet()
@@ -267,7 +301,9 @@ def _exercise(obj, state, rows):
     AreaCondition.rect(0, 0, 1, 1), DistanceCondition(10), TimeCondition(10),
     ColorCondition("black"), StepCondition(1.0, window=2), TurnedCondition(10), SonarCondition(5),
 ], ids=lambda o: type(o).__name__)
-def test_block_part_declarations_match(obj):
+def test_block_part_declarations_match(obj, request):
+    if _ran_in_plain_python(request):
+        return
     state = SharedState()
     rec = _exercise(obj, state, [{"heading": 1.0}, {"heading": 2.0}, {"heading": 3.0}])
     assert rec.reads == set(obj.reads)
