@@ -1,4 +1,4 @@
-"""The folder a run's files go to: checked before the run starts, written as one set.
+"""The folder a run's (or a sweep's) files go to: checked before the work starts, written as one set.
 
 Why: the files of a run (trace.csv, events.jsonl, summary.json and the plots) only mean something
 together. Written one by one into the folder, a full disk, a Ctrl-C or a second run into the same
@@ -22,6 +22,10 @@ RUN_FILES = ("trace.csv", "events.jsonl", "summary.json", "trajectory.png", "sig
              "view.html")
 """Every file that belongs to one run (`aek view DIR` adds view.html)."""
 
+SWEEP_FILES = ("sweep.csv", "summary.json", "junit.xml", "success.png", "lap_times.png",
+               "failures.png")
+"""Every file that belongs to one sweep."""
+
 
 class OutputError(Exception):
     """The output folder cannot be used: one line naming the path and the cause."""
@@ -32,10 +36,14 @@ def _why(exc: OSError) -> str:
 
 
 class RunOutput:
-    """A run's output folder, from `open()` (before the run) to `commit()` (after it)."""
+    """A run's output folder, from `open()` (before the run) to `commit()` (after it).
+    ``files`` are the names that make up one set (an earlier set's extra files are removed),
+    ``command`` the command named when another one is writing there."""
 
-    def __init__(self, out: Path) -> None:
+    def __init__(self, out: Path, files: tuple[str, ...] = RUN_FILES, command: str = "run") -> None:
         self.out = out
+        self.files = files
+        self.command = command
         self.staging: Path | None = None
         self._lock: int | None = None
         self._created = False
@@ -55,8 +63,8 @@ class RunOutput:
             fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
             self.close()
-            raise OutputError(f"{out}: another aek run is writing there; give each run its own "
-                              "--out") from None
+            raise OutputError(f"{out}: another aek {self.command} is writing there; give each "
+                              f"{self.command} its own --out") from None
         except OSError as exc:
             self.close()
             raise OutputError(f"{out}: cannot be used ({_why(exc)})") from None
@@ -74,7 +82,7 @@ class RunOutput:
         held = {signal.SIGINT, signal.SIGTERM, signal.SIGHUP}
         old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
         try:
-            for name in RUN_FILES:
+            for name in self.files:
                 if name not in names:
                     try:
                         (self.out / name).unlink()  # an earlier run's, which would now mislead

@@ -17,6 +17,7 @@ from typing import Any
 
 from ..argtypes import RATE, SEED, TIME_LIMIT_S, output_path, whole_in
 from ..common import DEFAULT_PLANT
+from ..textsafe import shown
 
 MAX_RUNS = 10_000  # per grid point: a sweep of more is a typo more often than a plan
 RUNS = whole_in(1, MAX_RUNS)
@@ -105,7 +106,16 @@ def run(args: argparse.Namespace) -> int:
         return _usage(str(exc))
     except MapLoadError as exc:
         return refuse_map(exc, args, "sweep")
-    return _execute(_Sweep(args, spec, axes, jobs, plan.name, cmap, side, Path(args.out)))
+    from ..run.outdir import SWEEP_FILES, OutputError, RunOutput
+
+    output = RunOutput(Path(args.out), SWEEP_FILES, "sweep")
+    try:
+        output.open()  # before the runs: a bad --out is found now, not after them
+        return _execute(_Sweep(args, spec, axes, jobs, plan.name, cmap, side, output))
+    except OutputError as exc:
+        return _usage(shown(str(exc)))
+    finally:
+        output.close()
 
 
 @dataclass
@@ -119,7 +129,7 @@ class _Sweep:
     strategy: str
     cmap: Any
     side: str
-    out: Path
+    output: Any  # run.outdir.RunOutput, opened: the files are staged, then moved in as one set
 
 
 def _execute(sweep: _Sweep) -> int:
@@ -141,11 +151,7 @@ def _execute(sweep: _Sweep) -> int:
     except Terminated:
         return _interrupted(sweep, rows, _timing(executor, rows, clock), 143)
     summary = _summary(sweep, rows, _timing(executor, rows, clock))
-    files = _write(sweep, rows, summary)
-    if not args.no_plots:
-        from .plots import write_plots
-
-        files += write_plots(sweep.out, rows, summary, sweep.cmap, sweep.side)
+    files = _write(sweep, rows, summary, plots=not args.no_plots)
     _print(summary, files)
     if args.fail_under is not None and summary["success_rate"] < args.fail_under:
         print(f"aek sweep: success rate {summary['success_rate']:.3f} is below --fail-under "
@@ -215,17 +221,31 @@ def _summary(sweep: _Sweep, rows: list[dict], timing: dict, interrupted: bool = 
                          runs_planned=len(sweep.jobs), interrupted=interrupted)
 
 
-def _write(sweep: _Sweep, rows: list[dict], summary: dict) -> list[Path]:
+def _write(sweep: _Sweep, rows: list[dict], summary: dict, plots: bool = False) -> list[Path]:
+    """The sweep's files, staged and then moved into the output folder together (the plots of
+    an earlier sweep removed when these have none); an OS error is one line, exit 2."""
+    from ..run.outdir import OutputError
     from .report import write_files
 
-    return write_files(sweep.out, sweep.spec, rows, sweep.axes, summary)
+    staging = sweep.output.staging
+    try:
+        staged = write_files(staging, sweep.spec, rows, sweep.axes, summary)
+        if plots:
+            from .plots import write_plots
+
+            staged += write_plots(staging, rows, summary, sweep.cmap, sweep.side)
+    except OSError as exc:
+        raise OutputError(f"{sweep.output.out}: cannot write "
+                          f"{Path(exc.filename or '').name or 'the files'} ({exc.strerror or exc}); "
+                          "the folder keeps what it had") from None
+    return sweep.output.commit(staged)
 
 
 def _print(summary: dict, files: list[Path]) -> None:
     from .report import render
 
     print(render(summary))
-    print("\nwrote " + ", ".join(str(f) for f in files))
+    print("\nwrote " + ", ".join(shown(str(f)) for f in files))
 
 
 def _interrupted(sweep: _Sweep, rows: list[dict], timing: dict, status: int) -> int:
@@ -234,11 +254,8 @@ def _interrupted(sweep: _Sweep, rows: list[dict], timing: dict, status: int) -> 
     if not rows:
         print("aek sweep: interrupted before any run finished; nothing written", file=sys.stderr)
         return status
-    from .plots import remove_plots
-
     summary = _summary(sweep, rows, timing, interrupted=True)
     files = _write(sweep, rows, summary)
-    remove_plots(sweep.out)
     _print(summary, files)
     print(f"aek sweep: interrupted after {len(rows)} of {len(sweep.jobs)} runs; the files hold "
           "the runs done", file=sys.stderr)

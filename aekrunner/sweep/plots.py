@@ -115,9 +115,3 @@ def write_plots(out: Path, rows: list[dict], summary: dict, cmap, side: str) -> 
             failures_png(failures, rows, summary,
                          lambda ax: draw_map(ax, cmap, side) if cmap is not None else None)]
 
-
-def remove_plots(out: Path) -> None:
-    """Removes the plots an earlier sweep left in ``out``, which an interrupted sweep, writing
-    none, would otherwise leave beside files they do not show."""
-    for name in PLOTS:
-        (out / name).unlink(missing_ok=True)
