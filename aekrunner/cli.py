@@ -31,6 +31,7 @@ from .common import (
     Terminated,
 )
 from .common import color as _color
+from .textsafe import shown, to_stderr
 
 
 @contextmanager
@@ -68,7 +69,7 @@ def _report(args: argparse.Namespace, diags: list, sources: dict, files: int) ->
         if text:
             sys.stderr.write(text + "\n")
         if not getattr(args, "quiet", False):
-            print(summary_line(diags, files), file=sys.stderr)
+            to_stderr(summary_line(diags, files))
 
 
 def cmd_check(args: argparse.Namespace) -> int:
@@ -132,7 +133,7 @@ def cmd_lint(args: argparse.Namespace) -> int:
                 config.select = extra.select if args.select else config.select
                 config.ignore = extra.ignore
         except ConfigError as exc:
-            print(f"aek lint: {exc}", file=sys.stderr)
+            to_stderr(f"aek lint: {exc}")
             return EXIT_USAGE
         facts = None
         if item.strategy is not None and not args.no_map:
@@ -141,8 +142,7 @@ def cmd_lint(args: argparse.Namespace) -> int:
             if cmap is not None:
                 facts = facts_of(cmap)
             elif item.strategy.course is None:
-                print(f"aek lint: {item.path}: no `course` line names a map; map rules skipped",
-                      file=sys.stderr)
+                to_stderr(f"aek lint: {item.path}: no `course` line names a map; map rules skipped")
         diags += lint_loaded(item, facts, config)
     _report(args, diags, sources, len(args.files))
     if unreadable:
@@ -175,7 +175,7 @@ def cmd_fmt(args: argparse.Namespace) -> int:
         if item.strategy is None:  # does not parse: show why and leave the file alone
             sys.stderr.write(render_text(item.diagnostics, {item.path: item.text or ""},
                                          color=_color(sys.stderr, args.color)) + "\n")
-            print(f"aek fmt: {item.path} not formatted: it does not parse", file=sys.stderr)
+            to_stderr(f"aek fmt: {item.path} not formatted: it does not parse")
             status = _worst(status, EXIT_FINDINGS)
             continue
         new = format_strategy(item.strategy)
@@ -192,22 +192,22 @@ def cmd_fmt(args: argparse.Namespace) -> int:
                 fromfile=f"{item.path} (original)", tofile=f"{item.path} (formatted)"))
         if args.check or args.diff:
             if args.check:
-                print(f"would reformat {item.path}", file=sys.stderr)
+                to_stderr(f"would reformat {item.path}")
             _say_encoding_changes(item.path, old, new)
             status = _worst(status, EXIT_FMT_CHANGED)
             continue
         try:
             rewrite(path, old, new)
         except ChangedMeanwhile:
-            print(f"aek fmt: {path} changed while it was being formatted; not written (run aek fmt "
-                  "again)", file=sys.stderr)
+            to_stderr(f"aek fmt: {path} changed while it was being formatted; not written (run aek fmt "
+                      "again)")
             status = _worst(status, EXIT_USAGE)
             continue
         except OSError as exc:
-            print(f"aek fmt: cannot write {path}: {exc.strerror or exc}", file=sys.stderr)
+            to_stderr(f"aek fmt: cannot write {path}: {exc.strerror or exc}")
             status = _worst(status, EXIT_USAGE)
             continue
-        print(f"formatted {path}", file=sys.stderr)
+        to_stderr(f"formatted {path}")
         _say_encoding_changes(path, old, new)
     return status
 
@@ -224,8 +224,8 @@ def _say_encoding_changes(path: str, old: str, new: str) -> None:
         changes.append("turns the lone \\r line endings into \\n")
     if changes:
         only = old.removeprefix("\ufeff").replace("\r\n", "\n").replace("\r", "\n") == new
-        print(f"aek fmt: {path}: {' and '.join(changes)}"
-              f"{' (the text is otherwise already formatted)' if only else ''}", file=sys.stderr)
+        to_stderr(f"aek fmt: {path}: {' and '.join(changes)}"
+                  f"{' (the text is otherwise already formatted)' if only else ''}")
 
 
 def cmd_run(args: argparse.Namespace) -> int:
@@ -426,11 +426,20 @@ def _command_word(argv: list[str]) -> str | None:
     return next((a for a in argv if not a.startswith("-")), None)
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse's parser, with the offending value in its errors shown safe (an option value may
+    hold an escape sequence that would otherwise reach the terminal raw)."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.print_usage(sys.stderr)
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {shown(message)}\n")
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The argument parser. With ``command``, only that subcommand gets its options (the others
     are still listed, by name and help): parsing one command line needs no more, and the options
     of `sweep` and `calibrate` live in modules that `aek check` has no need to import."""
-    top = argparse.ArgumentParser(
+    top = _Parser(
         prog="aek",
         description="Write, check and dry-run ET Robocon course strategies.",
         epilog="exit codes: 0 clean, 1 errors or findings, 2 usage or unreadable file, "
@@ -471,16 +480,18 @@ def main(argv: list[str] | None = None) -> int:
     try:
         return args.handler(args)
     except KeyboardInterrupt:
+        to_stderr(f"aek {args.command}: interrupted by Ctrl-C")
         return 130
     except Terminated:
+        to_stderr(f"aek {args.command}: stopped by SIGTERM")
         return 143
     except BrokenPipeError:
         return EXIT_OK
     except Exception as exc:  # a bug: say so plainly, without a traceback
         if os.environ.get("AEK_DEBUG"):
             raise
-        print(f"aek: internal error: {type(exc).__name__}: {exc}\n"
-              "aek: this is a bug in aek; run with AEK_DEBUG=1 for details", file=sys.stderr)
+        to_stderr(f"aek: internal error: {type(exc).__name__}: {exc}\n"
+                  "aek: this is a bug in aek; run with AEK_DEBUG=1 for details")
         return EXIT_INTERNAL
     finally:
         if previous is not None:  # main() called from a program (or a test) gives it back

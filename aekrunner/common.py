@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from .mapdiag import MapLoadError
+from .textsafe import to_stderr
 
 if TYPE_CHECKING:
     from .dsl.ast import Span
@@ -66,7 +67,7 @@ def refuse(item, args, message: str) -> None:
 
     sys.stderr.write(render_text(item.diagnostics, {item.path: item.text or ""},
                                  color=color(sys.stderr, getattr(args, "color", "auto"))) + "\n")
-    print(message, file=sys.stderr)
+    to_stderr(message)
 
 
 def load_runnable(path: str, args, command: str):
@@ -126,8 +127,13 @@ class MapRef:
         path = self.file()
         if path is None or self.strategy_path is None or self.strategy_path in STDIN_NAMES:
             return False
-        folder = Path(self.strategy_path).parent.resolve()
-        return Path(self.name).is_absolute() or not path.resolve().is_relative_to(folder)
+        if Path(self.name).is_absolute():
+            return True
+        try:
+            folder = Path(self.strategy_path).parent.resolve()
+            return not path.resolve().is_relative_to(folder)
+        except (RuntimeError, OSError):  # a loop of symbolic links: the reader says why
+            return False
 
     def _origin(self) -> str:
         if self.origin or self.where is None:
@@ -226,5 +232,5 @@ def refuse_map(exc: MapLoadError, args, command: str) -> int:
 
     sys.stderr.write(render_text(exc.diagnostics, exc.sources,
                                  color=color(sys.stderr, getattr(args, "color", "auto"))) + "\n")
-    print(f"aek {command}: {exc}", file=sys.stderr)
+    to_stderr(f"aek {command}: {exc}")
     return EXIT_USAGE if exc.unreadable else EXIT_FINDINGS

@@ -8,6 +8,32 @@ import tempfile
 from pathlib import Path
 
 
+class NotRegularFile(OSError):
+    """A path that is a device, a pipe or a socket: reading it could never end."""
+
+
+def read_regular(path: str | Path, limit: int) -> bytes:
+    """At most ``limit + 1`` bytes of the regular file ``path`` (one more than the limit says it
+    is too large). A directory raises IsADirectoryError and a device or a pipe NotRegularFile,
+    before anything is read: the file is opened without blocking, so a FIFO with no writer does
+    not hang us, and checked on the open file, so it cannot be swapped in between."""
+    fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | os.O_CLOEXEC)
+    try:
+        info = os.fstat(fd)
+        if stat.S_ISDIR(info.st_mode):
+            raise IsADirectoryError(21, "Is a directory", str(path))
+        if not stat.S_ISREG(info.st_mode):
+            raise NotRegularFile(f"{path}: not a regular file (a device or a pipe)")
+        os.set_blocking(fd, True)
+        chunks, left = [], limit + 1
+        while left > 0 and (chunk := os.read(fd, min(left, 1 << 20))):
+            chunks.append(chunk)
+            left -= len(chunk)
+        return b"".join(chunks)
+    finally:
+        os.close(fd)
+
+
 def atomic_write(path: str | Path, text: str) -> None:
     """Replaces ``path`` with ``text`` (UTF-8) in one rename, keeping the file's permissions and,
     where we may set it (as root), its owner."""

@@ -29,3 +29,11 @@ def shown(text: str) -> str:
     """A path or message for the terminal: visible, and with any byte that is not UTF-8 (a file
     name from a foreign system arrives as a lone surrogate) as U+FFFD instead of an error."""
     return visible(text.encode("utf-8", "surrogateescape").decode("utf-8", "replace"))
+
+
+def to_stderr(message: str) -> None:
+    """Prints a message for the user on stderr, shown safe: messages quote names, paths and
+    option values that come from files and command lines."""
+    import sys
+
+    print(shown(message), file=sys.stderr)

@@ -13,6 +13,8 @@ import re
 import sys
 from pathlib import Path
 
+from ..textsafe import to_stderr
+
 IDENT = re.compile(r"(?!\d)\w+")
 
 
@@ -48,7 +50,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _fail(message: str) -> int:
-    print(f"aek calibrate: {message}", file=sys.stderr)
+    to_stderr(f"aek calibrate: {message}")
     return 2
 
 
@@ -73,7 +75,7 @@ def light(args: argparse.Namespace) -> int:
 
 def _problems(problems: list[str]) -> int:
     for p in problems:
-        print(f"aek calibrate: warning: {p}", file=sys.stderr)
+        to_stderr(f"aek calibrate: warning: {p}")
     return 1 if problems else 0
 
 
@@ -139,7 +141,7 @@ def _plan(path: str):
     item = load(path)
     if not item.ok:
         sys.stderr.write(render_text(item.diagnostics, {item.path: item.text or ""}) + "\n")
-        print(f"aek calibrate: {item.path} has errors; fix them first (`aek check`)", file=sys.stderr)
+        to_stderr(f"aek calibrate: {item.path} has errors; fix them first (`aek check`)")
         return None, 2 if item.unreadable else 1
     assert item.checked is not None  # ok: it parsed
     return compile_plan(item.checked), 0

@@ -95,6 +95,8 @@ def read_table(path: Path, required: tuple[str, ...], optional: tuple[str, ...] 
         raise LogError(f"{path}: not valid UTF-8 (byte {exc.start}){_utf16_hint(path)}") from None
     except OSError as exc:
         raise LogError(f"{path}: cannot be read ({exc.strerror or exc})") from None
+    except csv.Error as exc:  # a field of over 128 KiB, a NUL byte: not a log
+        raise LogError(f"{path}: not a CSV log ({exc})") from None
     if not rows:
         raise LogError(f"{path}: has a header but no data rows")
     return rows
@@ -150,19 +152,29 @@ def run_dir_files(path: Path) -> tuple[Path, Path, dict]:
         data = json.loads(summary.read_text(encoding="utf-8"))
     except (OSError, ValueError) as exc:
         raise LogError(f"{summary}: cannot be read as JSON ({exc})") from None
+    except RecursionError:
+        raise LogError(f"{summary}: cannot be read as JSON (it is nested too deeply)") from None
     return trace, events, data
 
 
 def read_events(path: Path, kind: str) -> list[dict]:
     out = []
-    with path.open(encoding="utf-8") as fh:
-        for n, line in enumerate(fh, 1):
-            if not line.strip():
-                continue
-            try:
-                ev = json.loads(line)
-            except json.JSONDecodeError as exc:
-                raise LogError(f"{path}:{n}: not a JSON object ({exc.msg})") from None
-            if isinstance(ev, dict) and ev.get("type") == kind:
-                out.append(ev)
+    check_log_file(path)
+    try:
+        with path.open(encoding="utf-8") as fh:
+            for n, line in enumerate(fh, 1):
+                if not line.strip():
+                    continue
+                try:
+                    ev = json.loads(line)
+                except json.JSONDecodeError as exc:
+                    raise LogError(f"{path}:{n}: not a JSON object ({exc.msg})") from None
+                except RecursionError:
+                    raise LogError(f"{path}:{n}: not an event (nested too deeply)") from None
+                if isinstance(ev, dict) and ev.get("type") == kind:
+                    out.append(ev)
+    except UnicodeDecodeError as exc:
+        raise LogError(f"{path}: not valid UTF-8 (byte {exc.start})") from None
+    except OSError as exc:
+        raise LogError(f"{path}: cannot be read ({exc.strerror or exc})") from None
     return out

@@ -8,9 +8,9 @@ from __future__ import annotations
 
 import sys
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import TYPE_CHECKING
 
+from ..fsutil import NotRegularFile, read_regular
 from . import ast as A
 from .diagnostics import Diagnostic, Reporter, sort_key
 from .grammar import parser as _parser  # noqa: F401 - before parse imports lark: see grammar.py
@@ -48,13 +48,15 @@ def read_source(path: str) -> tuple[str | None, Diagnostic | None]:
         if path == "-":
             data = sys.stdin.buffer.read(MAX_BYTES + 1)
         else:
-            p = Path(path)
-            if p.is_dir():
-                rep.fail("E002", None, f"{path}: is a directory, not a strategy file",
-                         help="name the .aek files, e.g. `aek check courses/*.aek`")
-                return None, rep.diagnostics[0]
-            with p.open("rb") as fh:
-                data = fh.read(MAX_BYTES + 1)
+            data = read_regular(path, MAX_BYTES)
+    except IsADirectoryError:
+        rep.fail("E002", None, f"{path}: is a directory, not a strategy file",
+                 help="name the .aek files, e.g. `aek check courses/*.aek`")
+        return None, rep.diagnostics[0]
+    except NotRegularFile:
+        rep.fail("E002", None, f"{path}: not a regular file (a device or a pipe), not a strategy "
+                 "file", help="to read a pipe, give `-` and send it to standard input")
+        return None, rep.diagnostics[0]
     except FileNotFoundError:
         rep.fail("E001", None, f"{path}: no such file")
         return None, rep.diagnostics[0]

@@ -39,6 +39,8 @@ PROFILE_KEYS: dict[str, tuple[int, str]] = {
     "gyro_offset": (1, "none"),
     "battery": (1, "none"),
 }
+LENGTH_RANGES_MM = {"wheel_radius": (1.0, 1000.0), "half_tread": (1.0, 1000.0)}
+"""What a robot's wheel and tread can be: a length near zero divides the odometry by nothing."""
 PRESETS = {"drive": ("balance", "direct"), "gains": ("nxt", "rcx")}
 """The words of `drive` and `gains`: the runtime's balancer.MIXERS and balancer.PRESETS
 (tests/test_kinds.py checks that they agree)."""
@@ -187,8 +189,13 @@ class Validator:
                 self.values.preset(values[0], PRESETS[f.key], f"`{f.key}`")
                 continue
             nums = [self.values.scalar(v, dim, f"`{f.key}`") for v in values]
-            lo_hi = {"wheel_radius": (0, None), "half_tread": (0, None), "battery": (0, None),
-                     "a_d": (0, 1), "a_r": (0, 1)}.get(f.key)
+            if f.key in LENGTH_RANGES_MM and nums[0] is not None:
+                lo, hi = LENGTH_RANGES_MM[f.key]
+                if not lo <= nums[0] <= hi:
+                    self.rep.fail("E401", f.values[0], f"`{f.key}` must be from {lo:g} mm to "
+                                  f"{hi:g} mm (a robot's wheel and tread)")
+                continue
+            lo_hi = {"battery": (0, None), "a_d": (0, 1), "a_r": (0, 1)}.get(f.key)
             if lo_hi and nums[0] is not None:
                 lo, hi = lo_hi
                 if nums[0] <= lo or (hi is not None and nums[0] >= hi):

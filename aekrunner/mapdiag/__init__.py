@@ -121,7 +121,12 @@ def load_file(path: Path, name: str, *, where: Span | None = None, origin: str =
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
+        if path.suffix.lower() != ".toml":
+            _not_a_map(name, source, "it is not TOML, and a map is a `.toml` file", origin)
         _fail(name, source, [syntax_error(source, str(exc), origin)])
+    if not set(data) & MAP_KEYS:
+        _not_a_map(name, source, "it has none of a map's keys (`name`, `[field]`, `[courses]`)",
+                   origin)
     try:
         return maps.CourseMap.model_validate(data)
     except ValidationError as exc:
@@ -146,6 +151,22 @@ def _validation(source, data: dict, exc, origin: str) -> list[Diagnostic]:
         out.append(diagnostic(problem.code, source.span(start, end), problem.summary, detail=origin,
                                help=problem.help, suggestion=problem.suggestion))
     return out
+
+
+MAP_KEYS = frozenset({"name", "field", "courses", "line", "markers", "obstacles", "partitions",
+                      "corrections", "landmarks", "floor"})
+"""Top-level keys of a map: a file with none of them is some other file, never echoed."""
+
+
+def _not_a_map(name: str, source, why: str, origin: str) -> NoReturn:
+    """One diagnostic, at the file's start and without its lines: a file that is not a map may
+    hold anything (a credentials file named by mistake, or by a hostile pull request), so none
+    of its text is shown."""
+    from .source import diagnostic
+
+    problem = diagnostic("E605", source.span(0, 0), f"`{source.file}` is not a course map: {why}",
+                         detail=origin, help="name a map file (docs/map.md) or a built-in map")
+    raise MapLoadError(f"cannot load map `{name}`: {source.file} is not a course map", [problem])
 
 
 def _fail(name: str, source, diagnostics: list[Diagnostic]) -> NoReturn:

@@ -3,11 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
 
 from ..common import EXIT_OK, EXIT_USAGE, MapLoadError, load_runnable, refuse, refuse_map
-from ..textsafe import shown, visible
+from ..textsafe import shown, to_stderr, visible
 
 
 def run(args: argparse.Namespace) -> int:
@@ -20,7 +19,7 @@ def run(args: argparse.Namespace) -> int:
         try:
             item = with_constants(item, dict(parse_assignment(a) for a in args.set))
         except OverrideError as exc:
-            print(f"aek run: --set {exc}", file=sys.stderr)
+            to_stderr(f"aek run: --set {exc}")
             return EXIT_USAGE
         if not item.ok:  # a value of the wrong unit, say
             refuse(item, args, f"aek run: {item.path} has errors with the --set values")
@@ -39,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
                           profile=args.profile, time_limit_s=args.time_limit, realtime=args.realtime,
                           layout=layout, map_override=args.map, plant=args.plant)
         except RunError as exc:
-            print(f"aek run: {exc}", file=sys.stderr)
+            to_stderr(f"aek run: {exc}")
             return EXIT_USAGE
         except MapLoadError as exc:
             return refuse_map(exc, args, "run")
@@ -54,7 +53,7 @@ def run(args: argparse.Namespace) -> int:
             files = output.commit(staged)
             print("wrote " + ", ".join(shown(str(f)) for f in files))
     except OutputError as exc:
-        print(f"aek run: {shown(str(exc))}", file=sys.stderr)
+        to_stderr(f"aek run: {shown(str(exc))}")
         return EXIT_USAGE
     finally:
         if output is not None:

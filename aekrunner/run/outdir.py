@@ -51,10 +51,14 @@ class RunOutput:
     def open(self) -> RunOutput:
         """Check the folder, create it if need be, lock it and make the staging folder."""
         out = self.out
-        if out.exists() and not out.is_dir():
+        try:
+            exists = out.exists()  # a name too long, say, raises even here
+        except OSError as exc:
+            raise OutputError(f"{out}: cannot be used ({_why(exc)})") from None
+        if exists and not out.is_dir():
             raise OutputError(f"{out}: exists and is not a folder")
         try:
-            self._created = not out.exists()
+            self._created = not exists
             out.mkdir(parents=True, exist_ok=True)
         except OSError as exc:
             raise OutputError(f"{out}: cannot create the folder ({_why(exc)})") from None

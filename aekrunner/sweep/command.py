@@ -17,7 +17,7 @@ from typing import Any
 
 from ..argtypes import RATE, SEED, TIME_LIMIT_S, output_path, whole_in
 from ..common import DEFAULT_PLANT
-from ..textsafe import shown
+from ..textsafe import shown, to_stderr
 
 MAX_RUNS = 10_000  # per grid point: a sweep of more is a typo more often than a plan
 RUNS = whole_in(1, MAX_RUNS)
@@ -60,7 +60,7 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _usage(message: str) -> int:
-    print(f"aek sweep: {message}", file=sys.stderr)
+    to_stderr(f"aek sweep: {message}")
     return 2
 
 
@@ -154,8 +154,8 @@ def _execute(sweep: _Sweep) -> int:
     files = _write(sweep, rows, summary, plots=not args.no_plots)
     _print(summary, files)
     if args.fail_under is not None and summary["success_rate"] < args.fail_under:
-        print(f"aek sweep: success rate {summary['success_rate']:.3f} is below --fail-under "
-              f"{args.fail_under:g}", file=sys.stderr)
+        to_stderr(f"aek sweep: success rate {summary['success_rate']:.3f} is below --fail-under "
+                  f"{args.fail_under:g}")
         return 1
     return 0
 
@@ -252,13 +252,13 @@ def _interrupted(sweep: _Sweep, rows: list[dict], timing: dict, status: int) -> 
     """The end of a sweep that a signal stopped: the runs done written, without plots, so that
     it ends soon (a SIGTERM is often followed by a SIGKILL), or nothing when none was done."""
     if not rows:
-        print("aek sweep: interrupted before any run finished; nothing written", file=sys.stderr)
+        to_stderr("aek sweep: interrupted before any run finished; nothing written")
         return status
     summary = _summary(sweep, rows, timing, interrupted=True)
     files = _write(sweep, rows, summary)
     _print(summary, files)
-    print(f"aek sweep: interrupted after {len(rows)} of {len(sweep.jobs)} runs; the files hold "
-          "the runs done", file=sys.stderr)
+    to_stderr(f"aek sweep: interrupted after {len(rows)} of {len(sweep.jobs)} runs; the files hold "
+              "the runs done")
     return status
 
 

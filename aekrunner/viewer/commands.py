@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 from ..common import EXIT_OK, EXIT_USAGE, MapLoadError, MapRef, loaded_or_exit, refuse_map
+from ..textsafe import shown, to_stderr
 
 DEFAULT_MAP = "etrobo2010"
 
@@ -83,7 +84,7 @@ def _page(args) -> tuple[str, Path] | int:
         layout = None
     page = build_page(cmap, side, plan=plan, run=run, layout=layout, source=loaded.path)
     for warning in run.warnings if run is not None else []:
-        print(f"aek view: warning: {warning}", file=sys.stderr)
+        to_stderr(f"aek view: warning: {warning}")
     return page, out
 
 
@@ -137,7 +138,7 @@ def _write(out: Path, text: str, command: str) -> bool:
     try:
         atomic_write(out, text)
     except OSError as exc:
-        print(f"aek {command}: cannot write {out}: {exc.strerror or exc}", file=sys.stderr)
+        to_stderr(f"aek {command}: cannot write {out}: {exc.strerror or exc}")
         return False
     return True
 
@@ -146,7 +147,7 @@ def view(args) -> int:
     try:
         made = _page(args)
     except ViewError as exc:
-        print(f"aek view: {exc}", file=sys.stderr)
+        to_stderr(f"aek view: {exc}")
         return EXIT_USAGE
     except MapLoadError as exc:
         return refuse_map(exc, args, "view")
@@ -159,7 +160,7 @@ def view(args) -> int:
     out = Path(args.out) if args.out else default
     if not _write(out, page, "view"):
         return EXIT_USAGE
-    print(f"wrote {out}")
+    print(shown(f"wrote {out}"))
     if args.open:
         import webbrowser
 
@@ -180,7 +181,7 @@ def graph(args) -> int:
     if args.out and args.out != "-":
         if not _write(Path(args.out), text, "graph"):
             return EXIT_USAGE
-        print(f"wrote {args.out}", file=sys.stderr)
+        to_stderr(f"wrote {args.out}")
         return EXIT_OK
     sys.stdout.write(text)
     return EXIT_OK

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import bisect
 import csv
+import io
 import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from .. import plan as P
+from ..fsutil import NotRegularFile, read_regular
 
 COLUMNS = {"t": "t_ms", "block": "block", "tx": "true_x", "ty": "true_y", "th": "true_heading",
            "x": "x", "y": "y", "h": "heading", "v": "speed_mm_s", "pitch": "pitch_deg"}
@@ -91,15 +93,28 @@ def _check_shape(directory: Path, summary: object, events: list, rows: list[list
         raise RunDirError(f"{directory}/trace.csv: a header but no rows")
 
 
+MAX_RUN_FILE_BYTES = 1024 ** 3
+"""A run file past this (1 GiB) is not one: an hour's trace is about 100 MB."""
+
+
+def _text(path: Path) -> str:
+    """A run file's text; a device or a pipe in its place is refused before it is read."""
+    data = read_regular(path, MAX_RUN_FILE_BYTES)
+    if len(data) > MAX_RUN_FILE_BYTES:
+        raise ValueError(f"{path.name} is larger than 1 GiB")
+    return data.decode("utf-8")
+
+
 def read_run(directory: Path) -> Run:
     try:
-        summary = json.loads((directory / "summary.json").read_text(encoding="utf-8"))
-        events = [json.loads(line) for line in
-                  (directory / "events.jsonl").read_text(encoding="utf-8").splitlines() if line.strip()]
-        with (directory / "trace.csv").open(encoding="utf-8", newline="") as fh:
-            reader = csv.reader(fh)
-            header = next(reader)
-            rows = list(reader)
+        summary = json.loads(_text(directory / "summary.json"))
+        events = [json.loads(line) for line in _text(directory / "events.jsonl").splitlines()
+                  if line.strip()]
+        reader = csv.reader(io.StringIO(_text(directory / "trace.csv"), newline=""))
+        header = next(reader)
+        rows = list(reader)
+    except NotRegularFile as exc:
+        raise RunDirError(f"{exc}, not a file of a run") from None
     except FileNotFoundError as exc:
         raise RunDirError(f"{directory}: not a run directory: {Path(exc.filename).name} is missing "
                           "(write one with `aek run STRATEGY --out DIR`)") from None

@@ -157,6 +157,22 @@ def test_a_map_mistake_at_its_place(tmp_path, capsys, old, new, code, line, colu
     assert "pydantic" not in json.dumps(doc) and "Input should" not in json.dumps(doc)
 
 
+@pytest.mark.parametrize(("name", "text"), [("creds.toml", 'token = "s3cret"\n'),
+                                            ("creds", "TOKEN=s3cret\n")])
+def test_a_file_that_is_not_a_map_is_one_error_that_shows_none_of_it(tmp_path, capsys, name, text):
+    (tmp_path / name).write_text(text, encoding="utf-8")
+    (tmp_path / "s.aek").write_text(STRATEGY.replace("oval.toml", name), encoding="utf-8")
+    assert main(["check", "--format", "json", str(tmp_path / "s.aek")]) == 1
+    doc = json.loads(capsys.readouterr().out)
+    assert [d["code"] for d in doc["diagnostics"]] == ["E605"]
+    d = doc["diagnostics"][0]
+    assert d["summary"].startswith(f"`{tmp_path / name}` is not a course map: ")
+    assert (d["range"]["start"]["line"], d["range"]["start"]["column"]) == (1, 1)
+    assert "s3cret" not in json.dumps(doc) and "snippet" not in d
+    assert main(["check", str(tmp_path / "s.aek")]) == 1
+    assert "s3cret" not in capsys.readouterr().err
+
+
 def test_a_misspelt_key_is_shown_with_a_caret_and_a_suggestion(tmp_path, capsys):
     from aekrunner import mapdiag
 
