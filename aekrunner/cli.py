@@ -114,8 +114,10 @@ def cmd_lint(args: argparse.Namespace) -> int:
         from .dsl.lint import ConfigError, LintConfig, find_config, lint_loaded, parse_config
         from .dsl.load import load
         from .run.mapfacts import facts_of
+        from .run.robotfacts import robot_facts
 
     diags, sources, unreadable = [], {}, False
+    robot = robot_facts()
     for path in args.files:
         item = load(path)
         unreadable |= item.unreadable
@@ -143,7 +145,7 @@ def cmd_lint(args: argparse.Namespace) -> int:
                 facts = facts_of(cmap)
             elif item.strategy.course is None:
                 to_stderr(f"aek lint: {item.path}: no `course` line names a map; map rules skipped")
-        diags += lint_loaded(item, facts, config)
+        diags += lint_loaded(item, facts, config, robot)
     _report(args, diags, sources, len(args.files))
     if unreadable:
         return EXIT_USAGE
@@ -430,7 +432,7 @@ class _Parser(argparse.ArgumentParser):
     """argparse's parser, with the offending value in its errors shown safe (an option value may
     hold an escape sequence that would otherwise reach the terminal raw)."""
 
-    def error(self, message: str):  # type: ignore[override]
+    def error(self, message: str):
         self.print_usage(sys.stderr)
         self.exit(EXIT_USAGE, f"{self.prog}: error: {shown(message)}\n")
 

@@ -52,9 +52,11 @@ from aekrunner.dsl.load import Loaded, load  # noqa: E402
 from aekrunner.dsl.rules import MapFacts  # noqa: E402
 from aekrunner.run.dryrun import dry_run  # noqa: E402
 from aekrunner.run.mapfacts import map_facts  # noqa: E402
+from aekrunner.run.robotfacts import robot_facts  # noqa: E402
 
 COURSES = (ROOT / "courses" / "out_2010.aek", ROOT / "courses" / "in_2010.aek")
 DEFAULT_LIMIT = 400
+ROBOT = robot_facts()  # as `aek lint` has it
 RUN_SEED = 1  # the shipped runs: `aek run` seeds 1 unless told otherwise
 DIAGNOSED, HARMLESS, SILENT = "diagnosed", "harmless", "SILENT FAILURE"
 
@@ -570,7 +572,7 @@ class Outcome:
 def findings(loaded: Loaded, facts: MapFacts | None) -> list[Diagnostic]:
     """What `aek check` and `aek lint` report, with the same configuration lookup as the CLI."""
     config = find_config(Path(loaded.path))
-    return [d for d in lint_loaded(loaded, facts, config) if d.severity in ("error", "warning")]
+    return [d for d in lint_loaded(loaded, facts, config, ROBOT) if d.severity in ("error", "warning")]
 
 
 def run_facts(loaded: Loaded) -> dict:

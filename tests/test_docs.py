@@ -54,11 +54,12 @@ def test_error_example_reports_its_code(where, source):
 def _lint_codes(where: str, source: str) -> list[str]:
     from aekrunner.dsl.lint import lint_loaded
     from aekrunner.run.mapfacts import map_facts
+    from aekrunner.run.robotfacts import robot_facts
 
     loaded = load(where, source)
     assert loaded.ok, loaded.diagnostics
     facts, _ = map_facts(loaded.strategy, where)
-    return [d.code for d in lint_loaded(loaded, facts)]
+    return [d.code for d in lint_loaded(loaded, facts, robot=robot_facts())]
 
 
 @pytest.mark.parametrize(("where", "source"), LINT, ids=[w for w, _ in LINT])

@@ -20,7 +20,7 @@ from . import ast as A
 from .compile import compile_plan
 from .diagnostics import Diagnostic, Reporter, sort_key
 from .load import Loaded
-from .rules import RULES, LintContext, MapFacts
+from .rules import RULES, LintContext, MapFacts, RobotFacts
 from .symbols import Values
 
 SUPPRESS = re.compile(r"#\s*aek:\s*ignore(?:\s*\[([^\]]*)\])?", re.I)
@@ -127,8 +127,9 @@ def suppressions(comments: tuple[A.Comment, ...]) -> dict[int, set[str] | None]:
 
 
 def lint_loaded(loaded: Loaded, facts: MapFacts | None = None,
-                config: LintConfig | None = None) -> list[Diagnostic]:
-    """check's diagnostics, then (when the strategy has no errors) the enabled rules' findings."""
+                config: LintConfig | None = None, robot: RobotFacts | None = None) -> list[Diagnostic]:
+    """check's diagnostics, then (when the strategy has no errors) the enabled rules' findings;
+    the rules that need the map or the robot's model are skipped without them."""
     config = config or LintConfig()
     if loaded.strategy is None or not loaded.ok:
         return list(loaded.diagnostics)
@@ -136,11 +137,12 @@ def lint_loaded(loaded: Loaded, facts: MapFacts | None = None,
     assert checked is not None  # ok: it parsed
     rep = Reporter()
     ctx = LintContext(checked=checked, plan=compile_plan(checked), map=facts,
-                      values=Values(checked.symbols, Reporter()))
+                      values=Values(checked.symbols, Reporter()), robot=robot)
     quiet = suppressions(loaded.strategy.comments)
     seen: set[tuple] = set()
     for code, rule in sorted(RULES.items()):
-        if not config.enabled(code, loaded.path) or (rule.needs_map and facts is None):
+        if not config.enabled(code, loaded.path) or (rule.needs_map and facts is None) \
+                or (rule.needs_robot and robot is None):
             continue
         for finding in rule.check(ctx):
             line = (finding.node if isinstance(finding.node, A.Span) else finding.node.span).line

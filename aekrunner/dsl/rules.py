@@ -42,6 +42,17 @@ class MapFacts:
     courses: dict[str, CourseLine] = field(default_factory=dict)
 
 
+@dataclass(frozen=True)
+class RobotFacts:
+    """What lint needs to know of the robot's balance loop (the CLI fills it from the runtime's
+    linear model of the loop, runtime/lqr.py, and the simulator's plant)."""
+
+    # a profile's loop, linearised: how much its worst disturbance grows per balance period
+    balance_growth: Callable[[P.Profile], float]
+    delay_ms: float  # the sensing and actuation delay that figure assumes
+    period_ms: float  # the balance period it is per
+
+
 @dataclass
 class Finding:
     node: A.Node | A.Span
@@ -55,6 +66,7 @@ class LintContext:
     plan: P.Plan | None
     map: MapFacts | None
     values: Values
+    robot: RobotFacts | None = None
 
     @property
     def strategy(self) -> A.Strategy:
@@ -85,14 +97,16 @@ class Rule:
     help: str
     check: Callable[[LintContext], Iterator[Finding]]
     needs_map: bool = False
+    needs_robot: bool = False
 
 
 RULES: dict[str, Rule] = {}
 
 
-def rule(code: str, name: str, summary: str, help: str, *, needs_map: bool = False):
+def rule(code: str, name: str, summary: str, help: str, *, needs_map: bool = False,
+         needs_robot: bool = False):
     def register(fn):
-        RULES[code] = Rule(code, name, summary, help, fn, needs_map)
+        RULES[code] = Rule(code, name, summary, help, fn, needs_map, needs_robot)
         return fn
     return register
 
@@ -1558,3 +1572,48 @@ def area_behind(ctx: LintContext) -> Iterator[Finding]:
         for c, area in _goal_areas(ctx, b):
             if behind(line, stretches(line, area, LINE_NEAR_MM), at.progress):
                 yield _behind_finding(ctx, b, c, area, side, line, at)
+
+
+# ---- L034: balancer gains that cannot keep the robot up ------------------------------------
+
+GROWTH_TOLERANCE = 1e-6
+"""A loop whose disturbances grow by less than this per period is taken as stable (rounding)."""
+
+
+def _loop_key(prof: P.Profile) -> tuple:
+    return prof.drive, prof.gains, prof.k_f, prof.k_i, prof.a_d, prof.wheel_radius_mm
+
+
+@rule("L034", "unstable-balance", "a balancing robot's profile whose gains make the balance loop "
+      "unstable", "write the gains of a preset made for the wheel (`gains rcx` for wheels of "
+      "38.2..45.7 mm) or the robot's own, designed as docs/rules/L034.md shows",
+      needs_robot=True)
+def unstable_balance(ctx: LintContext) -> Iterator[Finding]:
+    plan, robot = ctx.plan, ctx.robot
+    if plan is None or robot is None:
+        return
+    growth: dict[tuple, float] = {}
+
+    def unstable(prof: P.Profile | None) -> float | None:
+        if prof is None or prof.drive != "balance":
+            return None
+        key = _loop_key(prof)
+        if key not in growth:
+            growth[key] = robot.balance_growth(prof)
+        return growth[key] if growth[key] > 1.0 + GROWTH_TOLERANCE else None
+
+    for name, p in ctx.checked.symbols.profiles.items():
+        g = unstable(plan.profiles.get(name))
+        if g is None:
+            continue
+        if p.base and unstable(plan.profiles.get(p.base)) is not None \
+                and _own(p, "k_f") is None and _own(p, "gains") is None:
+            continue  # the gains of the profile it extends, whose finding says so
+        where: A.Node = next((f for k in ("k_f", "k_i", "a_d", "gains", "wheel_radius")
+                              if (f := _own(p, k)) is not None), p)
+        doubling = robot.period_ms * math.log(2.0) / math.log(g) / 1000.0
+        yield Finding(where, f"profile `{name}`'s balance loop is unstable: linearised, with the "
+                             f"NXT's {robot.delay_ms:g} ms of sensing and actuation delay, a "
+                             f"disturbance grows {100.0 * (g - 1.0):.2g} % every "
+                             f"{robot.period_ms:g} ms (twice as large in {doubling:.2g} s), so "
+                             "the robot falls")

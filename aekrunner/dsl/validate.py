@@ -190,10 +190,10 @@ class Validator:
                 continue
             nums = [self.values.scalar(v, dim, f"`{f.key}`") for v in values]
             if f.key in LENGTH_RANGES_MM and nums[0] is not None:
-                lo, hi = LENGTH_RANGES_MM[f.key]
-                if not lo <= nums[0] <= hi:
-                    self.rep.fail("E401", f.values[0], f"`{f.key}` must be from {lo:g} mm to "
-                                  f"{hi:g} mm (a robot's wheel and tread)")
+                shortest, longest = LENGTH_RANGES_MM[f.key]
+                if not shortest <= nums[0] <= longest:
+                    self.rep.fail("E401", f.values[0], f"`{f.key}` must be from {shortest:g} mm "
+                                  f"to {longest:g} mm (a robot's wheel and tread)")
                 continue
             lo_hi = {"battery": (0, None), "a_d": (0, 1), "a_r": (0, 1)}.get(f.key)
             if lo_hi and nums[0] is not None:

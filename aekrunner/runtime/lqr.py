@@ -178,3 +178,73 @@ def fit_range(plant_at: Callable[[float], Plant], preset: tuple[float, ...], *,
     low = edge(first, first - step) if first > lo else first
     high = edge(last, last + step) if last < hi else last
     return low, high
+
+
+# ---- the balance loop as the robot runs it ------------------------------------------------------
+
+def expm(m: np.ndarray) -> np.ndarray:
+    """e^M by scaling and squaring a Taylor series (the small, well-scaled matrices of this
+    module: 13 terms after scaling to a norm under 1 are exact to rounding)."""
+    norm = float(np.abs(m).sum(axis=1).max())
+    squarings = max(0, int(np.ceil(np.log2(norm))) + 1) if norm > 0.0 else 0
+    a = m / 2.0 ** squarings
+    out = np.eye(len(m))
+    term = np.eye(len(m))
+    for k in range(1, 14):
+        term = term @ a / k
+        out = out + term
+    for _ in range(squarings):
+        out = out @ out
+    return out
+
+
+def _hold(a: np.ndarray, b: np.ndarray, t: float) -> tuple[np.ndarray, np.ndarray]:
+    """(e^{A t}, the integral of e^{A s} B over 0..t): a constant input held for t seconds."""
+    n, m = b.shape
+    big = np.zeros((n + m, n + m))
+    big[:n, :n] = a
+    big[:n, n:] = b
+    e = expm(big * t)
+    return e[:n, :n], e[:n, n:]
+
+
+def balance_loop_growth(p: Plant, k_f: tuple[float, float, float, float], k_i: float, a_d: float,
+                        *, period_s: float, delay_s: float) -> float:
+    """How much the worst disturbance of the balance loop grows in one period, linearised at rest:
+    above 1 the robot falls, below it the loop settles.
+
+    Why: a gain that destabilises the balance (a sign lost, a pitch-rate gain dropped) is found
+    by solving a small eigenvalue problem, not by a dry run. The loop is the one `balancer.step`
+    closes, sampled every `period_s`: the pitch integrated from the gyro, the wheel angle from the
+    encoders and that estimate, its rate from the low-passed angle (`a_d`), the integral of its
+    error, and the command applied `delay_s` after the sensors were read (held until the next
+    one), on the pitch model of `p` with the battery compensation taken as exact. The loop has
+    one mode that neither grows nor decays (the pitch estimate's offset, which the controller
+    cannot see); it is left out. tests/runtime/test_lqr.py runs `balancer.Balancer` itself on
+    the linear plant and finds the same growth."""
+    a, b = pitch_model(p)
+    both = b.sum(axis=1, keepdims=True)  # the two motors get the same voltage when going straight
+    ad, b_all = _hold(a, both, period_s)
+    _, b_now = _hold(a, both, period_s - delay_s)  # this command, from the delay to the period's end
+    b_late = b_all - b_now  # the previous command, still applied until the delay has passed
+    k0, k1, k2, k3 = k_f
+    # state: theta, psi, theta', psi' | pitch estimate, low-passed angle, error integral, last command
+    def unit(i: int) -> np.ndarray:
+        v = np.zeros(8)
+        v[i] = 1.0
+        return v
+    theta = unit(0) - unit(1) + unit(4)  # the encoders measure the wheel against the body
+    lpf = (1.0 - a_d) * theta + a_d * unit(5)
+    rate = (lpf - unit(5)) / period_s
+    u = -k0 * theta - k1 * unit(4) - k2 * rate - k3 * unit(3) + k_i * unit(6)
+    m = np.zeros((8, 8))
+    m[:4, :4] = ad
+    m[:4, :] += b_now @ u[None, :]
+    m[:4, 7] += b_late[:, 0]
+    m[4] = unit(4) + period_s * unit(3)
+    m[5] = lpf
+    m[6] = unit(6) - period_s * theta
+    m[7] = u
+    modes = list(np.linalg.eigvals(m))
+    modes.remove(min(modes, key=lambda z: abs(z - 1.0)))  # the offset mode: exactly 1
+    return float(max(abs(z) for z in modes))

@@ -18,6 +18,7 @@ from aekrunner.dsl.lint import ConfigError, LintConfig, find_config, lint_loaded
 from aekrunner.dsl.rules import RULES, MapFacts
 from aekrunner.dsl.validate import GAINS_FIT_MM
 from aekrunner.field import RectArea
+from aekrunner.run.robotfacts import robot_facts
 
 ROOT = Path(__file__).resolve().parents[2]
 LIGHT = "light { white 400 black 800 gray 600 }\n"
@@ -28,10 +29,13 @@ FACTS = MapFacts("test", 2000, 1000, {"out": [(x, 500.0, 0.0) for x in range(0, 
                  courses={"out": CourseLine(((0.0, 0.0, 500.0), (2000.0, 2000.0, 500.0)), closed=False)})
 
 
+ROBOT = robot_facts()  # as `aek lint` has it
+
+
 def findings(body: str, facts: MapFacts | None = FACTS):
     loaded = check_text(body)
     assert loaded.ok, loaded.diagnostics
-    return [(d.code, d.span.line, d.span.column) for d in lint_loaded(loaded, facts)]
+    return [(d.code, d.span.line, d.span.column) for d in lint_loaded(loaded, facts, robot=ROBOT)]
 
 
 STOP = 'section main {\n  block "b" stop { until time 1 s }\n}'
@@ -225,6 +229,10 @@ CASES = [
      'const GARAGE = rect (1850 mm, 650 mm) .. (1900 mm, 750 mm)\nsection main {\n'
      '  block "b" navigate to (1875 mm, 700 mm) { speed 30 pd 1 1\n'
      '    until { area GARAGE -> finish\n    time 9 s -> abort } }\n}'),
+    ("L034",
+     "profile sim {\n  wheel_radius 40 mm\n  k_f -0.870303 -31.9978 -1.1566 0\n}\n" + STOP,
+     5, 3,
+     "profile sim {\n  wheel_radius 40 mm\n  k_f -0.870303 -31.9978 -1.1566 -1.673238\n}\n" + STOP),
 ]
 
 
@@ -1032,6 +1040,12 @@ SILENT_MUTANTS = [
      'number-speed: garage."右直線": `60` -> `0`'),
     ("L032", "in_2010.aek", ("white     505", "white     0"), "number-plain: light: `505` -> `0`"),
     ("L033", "out_2010.aek", (GARAGE_IN, ""), 'delete-block: garage."ガレージイン"'),
+    ("L034", "in_2010.aek", ("-0.870303 -31.9978", "-0.870303 31.9978"),
+     "number-plain: profile sim: `-31.9978` -> `31.9978` (negated)"),
+    ("L034", "in_2010.aek", ("-1.1566 -1.673238", "-1.1566 0.0"),
+     "number-plain: profile sim: `-1.673238` -> `0.0` (0)"),
+    ("L034", "out_2010.aek", ("-31.9978 -1.1566", "-31.9978 -0.5783"),
+     "number-plain: profile sim: `-1.1566` -> `-0.5783` (x0.5)"),
 ]
 
 
@@ -1057,8 +1071,8 @@ def test_the_rule_catches_the_campaigns_silent_mutant_of_its_kind(code, file, ed
     loaded = _mutant(file, edit)
     assert loaded.ok, loaded.diagnostics
     facts, _ = map_facts(loaded.strategy, str(ROOT / "courses" / file))
-    assert [d.code for d in lint_loaded(original, facts)] == []
-    assert {d.code for d in lint_loaded(loaded, facts)} == {code}
+    assert [d.code for d in lint_loaded(original, facts, robot=ROBOT)] == []
+    assert {d.code for d in lint_loaded(loaded, facts, robot=ROBOT)} == {code}
     # the premise: the edit breaks the lap that the original finishes in the garage
     summary = dry_run(loaded, seed=1, disturbance="none").summary
     assert not (summary["result"] == "finished" and summary["in_garage"]), what

@@ -128,3 +128,75 @@ def test_the_tyres_named_sizes():
 
 def test_fit_range_says_none_when_nothing_fits():
     assert lqr.fit_range(at, (-10.0, -10.0, -10.0, -10.0)) is None
+
+
+# ---- the balance loop as the robot runs it (lint rule L034) --------------------------------
+
+PROFILE_K_F = (-0.870303, -31.9978, -1.1566, -1.673238)  # the shipped strategies' own gains
+K_I = -0.44721
+
+
+def growth(k_f, radius_m: float = 0.040, delay_s: float = 0.003) -> float:
+    return lqr.balance_loop_growth(at(radius_m), k_f, K_I, 0.8, period_s=0.004, delay_s=delay_s)
+
+
+def test_the_presets_and_the_shipped_gains_keep_the_robot_up_with_the_nxt_delay():
+    assert growth(PROFILE_K_F) < 0.997
+    assert growth(RCX_MOTORCYCLE_TIRE_K_F) < 0.997
+    assert growth(NXT_STD_TIRE_K_F, radius_m=0.032) < 0.997  # on the tyre it was made for
+
+
+@pytest.mark.parametrize(("edit", "k_f", "expected"), [
+    ("pitch gain's sign lost", (-0.870303, 31.9978, -1.1566, -1.673238), 1.0771),
+    ("pitch-rate gain 0", (-0.870303, -31.9978, -1.1566, 0.0), 1.0347),
+    ("wheel-rate gain halved", (-0.870303, -31.9978, -0.5783, -1.673238), 1.0011),
+])
+def test_gains_that_fall_in_the_dry_run_make_the_loop_grow(edit, k_f, expected):
+    """The figures of docs/rules/L034.md; the dry runs of those edits fall (tests/dsl/test_lint.py,
+    the campaign's mutants)."""
+    assert growth(k_f) == pytest.approx(expected, abs=5e-5), edit
+
+
+def test_less_delay_leaves_more_margin():
+    """`nxt` on the 40 mm wheel (lint rule L019's case) stands with the NXT's 3 ms, and with 4 ms
+    it grows: the delay is in the model, and it costs margin."""
+    assert growth(NXT_STD_TIRE_K_F, delay_s=0.003) < 1.0 < growth(NXT_STD_TIRE_K_F, delay_s=0.004)
+
+
+def _balancer_on_the_linear_plant(k_f, steps: int, psi0: float, delay_s: float = 0.003):
+    """The runtime's own Balancer closing the loop on the linear pitch model, the command applied
+    ``delay_s`` late: |psi| and the PWM after each period."""
+    from aekrunner.runtime.balancer import Balancer, BalancerParams
+
+    params = BalancerParams(k_f=k_f, k_i=K_I, a_d=0.8)
+    bal = Balancer(params)
+    period = params.exec_period_s
+    a, b = lqr.pitch_model(NOMINAL)
+    both = b.sum(axis=1, keepdims=True)
+    ad, b_all = lqr._hold(a, both, period)
+    _, b_now = lqr._hold(a, both, period - delay_s)
+    volts = 0.02  # the battery term: 1 PWM count is 0.2 mV, so small pitches give many counts
+    battery_mv = (volts + params.battery_offset) / params.battery_gain
+    x, last, out = np.array([0.0, psi0, 0.0, 0.0]), 0.0, []
+    for _ in range(steps):
+        enc = math.degrees(x[0] - x[1])  # the encoders turn with the wheel against the body
+        pwm, _ = bal.step(0.0, 0.0, math.degrees(x[3]), 0.0, enc, enc, battery_mv)
+        u = pwm / 100.0 * volts
+        x = ad @ x + b_now[:, 0] * u + (b_all - b_now)[:, 0] * last
+        last = u
+        out.append((abs(float(x[1])), pwm))
+    return out
+
+
+def test_the_balancer_itself_grows_as_the_model_says():
+    """The model's loop against runtime/balancer.py's step, run on the same linear plant: the
+    sign-lost gains grow at the model's rate (within the PWM's truncation to whole counts, which
+    takes about 1 % off), and the shipped gains settle."""
+    k_f = (-0.870303, 31.9978, -1.1566, -1.673238)
+    run = _balancer_on_the_linear_plant(k_f, 60, 1e-4)
+    window = [(k, p) for k, (p, pwm) in enumerate(run) if 40 <= abs(pwm) <= 95]
+    (k0, p0), (k1, p1) = window[0], window[-1]
+    measured = (p1 / p0) ** (1.0 / (k1 - k0))
+    assert measured == pytest.approx(growth(k_f), rel=0.02)
+    settled = _balancer_on_the_linear_plant(PROFILE_K_F, 1000, 1e-4)
+    assert settled[-1][0] < 1e-5 and max(p for p, _ in settled) < 2e-4
