@@ -1281,6 +1281,35 @@ def time_too_short(ctx: LintContext) -> Iterator[Finding]:
                           and not _time_is_the_goal(t, n.cond)), None)
             if short is not None:
                 yield _too_short(b, t, pt, short, speed, mm_s)
+            elif _stops_a_standing_robot(t, pt, mm_s):
+                yield _guard_too_short(b, t, pt, speed, mm_s)
+
+
+GUARD_LEAST_MM = 20.0
+"""A guard that fires before the robot can drive this far (the line's width) leaves the block no
+time to do anything: whatever else it waits for, the robot has not moved to it."""
+
+
+def _stops_a_standing_robot(t: A.TimeCond, pt: P.TimeEnd, mm_s: float) -> bool:
+    """A `time` guard (it branches: to `abort`, a recovery section) so short that even at the
+    block's speed the robot has not crossed the line's width when it fires."""
+    return t.branch is not None and not isinstance(t.branch, A.NextTarget) \
+        and pt.time_ms / 1000.0 * mm_s < GUARD_LEAST_MM
+
+
+def _guard_too_short(b: A.Block, t: A.TimeCond, pt: P.TimeEnd, speed: float,
+                     mm_s: float) -> Finding:
+    """L030's finding for a guard that fires before the robot has moved."""
+    seconds = pt.time_ms / 1000.0
+    if isinstance(t.time, A.Number) and t.time.unit == "ms":
+        fix = f"write `time {t.time.text} s`: the limit is in milliseconds"
+    else:
+        fix = "give the guard the time the block needs, with a margin"
+    return Finding(t, f"`{T.condition(t, with_branch=False)}` ends block `{b.name}` on its guard "
+                      f"before the robot has moved: at speed {speed:g} (about {mm_s:.0f} mm/s) it "
+                      f"drives {seconds * mm_s:.2g} mm in {seconds:.3g} s, less than the line's "
+                      f"{GUARD_LEAST_MM:g} mm width, so the block takes this branch unless it "
+                      "had nothing left to do when it started", fix)
 
 
 def _too_short(b: A.Block, t: A.TimeCond, pt: P.TimeEnd, short: Need, speed: float,
@@ -1617,3 +1646,49 @@ def unstable_balance(ctx: LintContext) -> Iterator[Finding]:
                              f"disturbance grows {100.0 * (g - 1.0):.2g} % every "
                              f"{robot.period_ms:g} ms (twice as large in {doubling:.2g} s), so "
                              "the robot falls")
+
+
+# ---- L035: no way to `finish` ----------------------------------------------------------------
+
+def _block_targets(item: P.Block) -> set[int]:
+    """Where a block can go when it ends."""
+    out = {(item.next if c.branch is None else c.branch).index for c in item.conditions}
+    if not item.conditions or item.method.ends_itself:
+        out.add(item.next.index)
+    return out
+
+
+def finish_reachable(plan: P.Plan) -> bool:
+    """Whether any way through the plan from its start reaches `finish` (running off the last
+    section counts, as it does in a run)."""
+    seen: set[int] = set()
+    todo = [plan.start.index]
+    while todo:
+        at = todo.pop()
+        if at == P.FINISH:
+            return True
+        if at < 0 or at in seen:
+            continue
+        seen.add(at)
+        item = plan.items[at]
+        todo += _block_targets(item) if isinstance(item, P.Block) else _item_targets(item)
+    return False
+
+
+@rule("L035", "never-finishes", "a strategy from whose start no way leads to `finish`",
+      "end the run with `-> finish` where the robot has done its lap (the garage's `stop` block, "
+      "usually)")
+def never_finishes(ctx: LintContext) -> Iterator[Finding]:
+    plan = ctx.plan
+    if plan is None or not plan.items or finish_reachable(plan):
+        return
+    yield Finding(_header(ctx), f"no way through strategy `{ctx.strategy.name}` reaches `finish`: "
+                  "every run ends in an `abort`, or goes round until the time limit, so not even "
+                  "a perfect lap counts as a success")
+
+
+def _header(ctx: LintContext) -> A.Span:
+    """The `strategy` line, where a finding about the whole strategy belongs."""
+    s = ctx.strategy.span
+    return A.Span(file=s.file, line=s.line, column=s.column, end_line=s.line,
+                  end_column=s.column + 8, start_byte=s.start_byte, end_byte=s.start_byte + 8)

@@ -229,6 +229,10 @@ CASES = [
      'const GARAGE = rect (1850 mm, 650 mm) .. (1900 mm, 750 mm)\nsection main {\n'
      '  block "b" navigate to (1875 mm, 700 mm) { speed 30 pd 1 1\n'
      '    until { area GARAGE -> finish\n    time 9 s -> abort } }\n}'),
+    ("L035",
+     'section main {\n  block "b" straight { speed 30 until time 1 s -> main }\n}',
+     1, 1,
+     'section main {\n  block "b" straight { speed 30 until time 1 s -> finish }\n}'),
     ("L034",
      "profile sim {\n  wheel_radius 40 mm\n  k_f -0.870303 -31.9978 -1.1566 0\n}\n" + STOP,
      5, 3,
@@ -858,10 +862,10 @@ def test_l030_an_area_measured_from_where_the_block_before_ends():
     # `a` comes in at speed 90: the robot may cover the gap at that speed
     assert _only("L030", AREAS % (90, start, "time 1 s -> abort")) == []
     # `a` may also end on a distance: the robot may be anywhere, no estimate
-    assert _only("L030", AREAS % (50, start + "\n distance 2 m", "time 100 ms -> abort")) == []
+    assert _only("L030", AREAS % (50, start + "\n distance 2 m", "time 300 ms -> abort")) == []
     # the first block of the run: nothing says where it starts
     first = 'section main {\n  block "b" trace left { speed 50 pd 1 1 target 600\n' \
-            '    until { area rect (1000 mm, 400 mm) .. (1100 mm, 600 mm)\n    time 1 ms -> abort } }\n}'
+            '    until { area rect (1000 mm, 400 mm) .. (1100 mm, 600 mm)\n    time 200 ms -> abort } }\n}'
     assert _only("L030", first) == []
 
 
@@ -1040,6 +1044,13 @@ SILENT_MUTANTS = [
      'number-speed: garage."右直線": `60` -> `0`'),
     ("L032", "in_2010.aek", ("white     505", "white     0"), "number-plain: light: `505` -> `0`"),
     ("L033", "out_2010.aek", (GARAGE_IN, ""), 'delete-block: garage."ガレージイン"'),
+    ("L030", "in_2010.aek",
+     ('time 10 s -> abort "lost the line after the slope"',
+      'time 10 ms -> abort "lost the line after the slope"'),
+     'unit: bottom."坂道後": `10 s` -> `10 ms`'),
+    ("L035", "out_2010.aek", ("    until time 1 s -> finish\n  }\n}\n\n# ---- recovery",
+                              "    until time 1 s -> left_side\n  }\n}\n\n# ---- recovery"),
+     'retarget: garage."停止": `finish` -> `left_side`'),
     ("L034", "in_2010.aek", ("-0.870303 -31.9978", "-0.870303 31.9978"),
      "number-plain: profile sim: `-31.9978` -> `31.9978` (negated)"),
     ("L034", "in_2010.aek", ("-1.1566 -1.673238", "-1.1566 0.0"),
@@ -1294,3 +1305,14 @@ def test_l027_l028_the_pages_runs_end_on_the_time_guard(code):
     assert blocks[-1]["fired"] == "time 10 s"
     assert f"`{run.summary['result']} ({run.summary['reason']})`" in page
     assert f"at x {run.robot.plant.x_mm:.0f} mm" in page
+
+
+def test_l030_reports_a_guard_that_fires_before_the_robot_has_moved():
+    body = LIGHT + ('section main {\n  block "b" trace left { speed 80 pd 1 1\n'
+                    '    until { color black\n    time %s -> abort } }\n}')
+    [(line, message, help)] = _messages("L030", body % "10 ms")
+    assert line == 7
+    assert "before the robot has moved" in message and "2.4 mm in 0.01 s" in message
+    assert help == "write `time 10 s`: the limit is in milliseconds"
+    assert _messages("L030", body % "100 ms") == []  # 24 mm: the robot has crossed the line
+    assert _messages("L030", body.replace(" -> abort", "") % "10 ms") == []  # the block's own end
