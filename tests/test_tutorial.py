@@ -401,7 +401,8 @@ def test_step5_works_as_written():
     loaded = load(str(OUT), text)
     assert loaded.ok, loaded.diagnostics
     found = [(d.code, d.summary) for d in lint_loaded(loaded, None)]
-    assert [c for c, _ in found] == ["L020"] and "`停止`" in found[0][1] and "`garage`" in found[0][1]
+    assert [c for c, _ in found] == ["L035", "L020"]
+    assert "`停止`" in found[1][1] and "`garage`" in found[1][1]  # and hence no way to finish
     run = dry_run(loaded, seed=1).summary
     blocks = run["blocks"]
     assert [b["name"] for b in blocks][-4:] == ["階段後ライン探索", "停止", "その場で探索", "左直線"]
