@@ -73,13 +73,13 @@ _NUMBER = re.compile(r"(?<![\w.])\d+(?:\.\d+)?(?![\w.])")
 
 
 def _number_spans(text: str) -> list[tuple[int, int]]:
-    spans = []
-    for i, line in enumerate(text.splitlines(keepends=True)):
-        start = sum(len(x) for x in text.splitlines(keepends=True)[:i])
+    spans, start = [], 0
+    for line in text.splitlines(keepends=True):
         code = line.split("#", 1)[0]
         for m in _NUMBER.finditer(code):
             if code.count('"', 0, m.start()) % 2 == 0:  # not inside a name
                 spans.append((start + m.start(), start + m.end()))
+        start += len(line)
     return spans
 
 

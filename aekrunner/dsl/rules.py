@@ -1285,6 +1285,13 @@ def time_too_short(ctx: LintContext) -> Iterator[Finding]:
                 yield _guard_too_short(b, t, pt, speed, mm_s)
 
 
+def _in_ms(t: A.TimeCond) -> str | None:
+    """The fix for a time written in milliseconds where seconds were meant, if it is."""
+    if isinstance(t.time, A.Number) and t.time.unit == "ms":
+        return f"write `time {t.time.text} s`: the limit is in milliseconds"
+    return None
+
+
 GUARD_LEAST_MM = 20.0
 """A guard that fires before the robot can drive this far (the line's width) leaves the block no
 time to do anything: whatever else it waits for, the robot has not moved to it."""
@@ -1301,10 +1308,7 @@ def _guard_too_short(b: A.Block, t: A.TimeCond, pt: P.TimeEnd, speed: float,
                      mm_s: float) -> Finding:
     """L030's finding for a guard that fires before the robot has moved."""
     seconds = pt.time_ms / 1000.0
-    if isinstance(t.time, A.Number) and t.time.unit == "ms":
-        fix = f"write `time {t.time.text} s`: the limit is in milliseconds"
-    else:
-        fix = "give the guard the time the block needs, with a margin"
+    fix = _in_ms(t) or "give the guard the time the block needs, with a margin"
     return Finding(t, f"`{T.condition(t, with_branch=False)}` ends block `{b.name}` on its guard "
                       f"before the robot has moved: at speed {speed:g} (about {mm_s:.0f} mm/s) it "
                       f"drives {seconds * mm_s:.2g} mm in {seconds:.3g} s, less than the line's "
@@ -1316,10 +1320,8 @@ def _too_short(b: A.Block, t: A.TimeCond, pt: P.TimeEnd, short: Need, speed: flo
                mm_s: float) -> Finding:
     """L030's finding at the time condition: the estimate, and the time or the unit to write."""
     need = short.seconds
-    if isinstance(t.time, A.Number) and t.time.unit == "ms" and t.time.value >= need:
-        fix = f"write `time {t.time.text} s`: the limit is in milliseconds"
-    else:
-        fix = f"write at least `time {max(1, math.ceil(2 * need))} s`, twice the estimate"
+    ms = _in_ms(t) if isinstance(t.time, A.Number) and t.time.value >= need else None
+    fix = ms or f"write at least `time {max(1, math.ceil(2 * need))} s`, twice the estimate"
     return Finding(t, f"`{T.condition(t, with_branch=False)}` ends block `{b.name}` long before "
                       f"`{short.end.text}` can fire: even at speed {speed:g} (about {mm_s:.0f} "
                       f"mm/s) the robot needs about {need:.2g} s for {short.what}, and the time "

@@ -48,8 +48,7 @@ def run(args: argparse.Namespace) -> int:
             try:
                 staged = write_run(output.staging, run, plots=not args.no_plots)
             except OSError as exc:
-                raise OutputError(f"{output.out}: cannot write {Path(exc.filename or '').name or 'the files'}"
-                                  f" ({exc.strerror or exc}); the folder keeps what it had") from None
+                raise output.write_failed(exc) from None
             files = output.commit(staged)
             print("wrote " + ", ".join(shown(str(f)) for f in files))
     except OutputError as exc:

@@ -79,6 +79,12 @@ class RunOutput:
             raise OutputError(f"{out}: cannot write there ({_why(exc)})") from None
         return self
 
+    def write_failed(self, exc: OSError) -> OutputError:
+        """The error for an OS error while the files were staged: the folder is untouched."""
+        name = Path(exc.filename or "").name or "the files"
+        return OutputError(f"{self.out}: cannot write {name} ({_why(exc)}); the folder keeps what "
+                           "it had")
+
     def commit(self, written: list[Path]) -> list[Path]:
         """Move the staged files into the folder as one set; returns where they now are."""
         assert self.staging is not None, "open() first"

@@ -224,7 +224,6 @@ def _summary(sweep: _Sweep, rows: list[dict], timing: dict, interrupted: bool = 
 def _write(sweep: _Sweep, rows: list[dict], summary: dict, plots: bool = False) -> list[Path]:
     """The sweep's files, staged and then moved into the output folder together (the plots of
     an earlier sweep removed when these have none); an OS error is one line, exit 2."""
-    from ..run.outdir import OutputError
     from .report import write_files
 
     staging = sweep.output.staging
@@ -235,9 +234,7 @@ def _write(sweep: _Sweep, rows: list[dict], summary: dict, plots: bool = False) 
 
             staged += write_plots(staging, rows, summary, sweep.cmap, sweep.side)
     except OSError as exc:
-        raise OutputError(f"{sweep.output.out}: cannot write "
-                          f"{Path(exc.filename or '').name or 'the files'} ({exc.strerror or exc}); "
-                          "the folder keeps what it had") from None
+        raise sweep.output.write_failed(exc) from None
     return sweep.output.commit(staged)
 
 
