@@ -183,6 +183,10 @@ def outside_field(ctx: LintContext) -> Iterator[Finding]:
                 a = ctx.values.area(c.area)
                 if a is not None and _off_field(a, m):
                     yield Finding(c, f"this area lies wholly outside the {size} field of `{m.name}`")
+                elif a is not None and (far := _far_corner(a, m)) is not None:
+                    yield Finding(c, f"this area reaches {far}, more than the field's own size "
+                                     f"beyond the {size} field of `{m.name}`: a unit or a digit "
+                                     "too many?")
     for item in ctx.strategy.items:
         if isinstance(item, A.Correction):
             for f in item.fields:
@@ -198,6 +202,19 @@ def _off_field(a, m: MapFacts) -> bool:
     x1, x2 = sorted((lo.x, hi.x))
     y1, y2 = sorted((lo.y, hi.y))
     return x2 < 0 or y2 < 0 or x1 > m.width_mm or y1 > m.height_mm
+
+
+def _far_corner(a, m: MapFacts) -> str | None:
+    """The first coordinate of the area's bounding box that lies more than the field's own width
+    (or height) beyond its edge, as `x 42500 mm`; None when there is none. Why so far: an area
+    that sticks out over the edge is a common way to write "anywhere past this line"; one that
+    sticks out by more than a whole field is a slip of the unit (`cm` for `mm`) or of a digit."""
+    lo, hi = _area_points(a)
+    for axis, size, values in (("x", m.width_mm, (lo.x, hi.x)), ("y", m.height_mm, (lo.y, hi.y))):
+        for v in values:
+            if v < -size or v > 2 * size:
+                return f"{axis} {v:g} mm"
+    return None
 
 
 # ---- L004-L006: state-machine mistakes ---------------------------------------
@@ -1694,3 +1711,19 @@ def _header(ctx: LintContext) -> A.Span:
     s = ctx.strategy.span
     return A.Span(file=s.file, line=s.line, column=s.column, end_line=s.line,
                   end_column=s.column + 8, start_byte=s.start_byte, end_byte=s.start_byte + 8)
+
+
+# ---- L036: a block that can only abort -------------------------------------------------------
+
+@rule("L036", "only-aborts", "a block whose every way to end aborts the run",
+      "give the block the end condition it waits for (an `area`, a `distance`, a `color`), with "
+      "the `-> abort` as its fallback")
+def only_aborts(ctx: LintContext) -> Iterator[Finding]:
+    for b, blk in _paired(ctx):
+        if blk.conditions and not blk.method.ends_itself \
+                and all(c.branch is not None and c.branch.index == P.ABORT for c in blk.conditions):
+            ends = " or ".join(f"`{T.condition(c, with_branch=False)}`" for c in ctx.until(b))
+            yield Finding(ctx.field(b, "until") or b,
+                          f"every way block `{b.name}` can end aborts the run ({ends}, all "
+                          "`-> abort`), so no run gets past it")
+

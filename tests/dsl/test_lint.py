@@ -233,6 +233,12 @@ CASES = [
      'section main {\n  block "b" straight { speed 30 until time 1 s -> main }\n}',
      1, 1,
      'section main {\n  block "b" straight { speed 30 until time 1 s -> finish }\n}'),
+    ("L036",
+     'section main {\n  block "b" straight { speed 30 until { time 5 s -> abort } }\n'
+     '  block "c" stop { until time 1 s -> finish }\n}',
+     4, 33,
+     'section main {\n  block "b" straight { speed 30 until { distance 1 m\n time 5 s -> abort } }\n'
+     '  block "c" stop { until time 1 s -> finish }\n}'),
     ("L034",
      "profile sim {\n  wheel_radius 40 mm\n  k_f -0.870303 -31.9978 -1.1566 0\n}\n" + STOP,
      5, 3,
@@ -1051,6 +1057,14 @@ SILENT_MUTANTS = [
     ("L035", "out_2010.aek", ("    until time 1 s -> finish\n  }\n}\n\n# ---- recovery",
                               "    until time 1 s -> left_side\n  }\n}\n\n# ---- recovery"),
      'retarget: garage."停止": `finish` -> `left_side`'),
+    ("L036", "in_2010.aek",
+     ('      area rect (1550 mm, 1250 mm) .. (1900 mm, 1320 mm)\n'
+      '      time 30 s -> abort "lost the line on the bottom"',
+      '      time 30 s -> abort "lost the line on the bottom"'),
+     'drop-condition: bottom."G線～バンプ手前": end condition `area rect (1550 mm, 1250 mm) ..` deleted'),
+    ("L003", "in_2010.aek",
+     ("area rect (4250 mm, 2950 mm)", "area rect (4250 cm, 2950 mm)"),
+     'unit: bottom."ガレージ手前まで": `4250 mm` -> `4250 cm`'),
     ("L034", "in_2010.aek", ("-0.870303 -31.9978", "-0.870303 31.9978"),
      "number-plain: profile sim: `-31.9978` -> `31.9978` (negated)"),
     ("L034", "in_2010.aek", ("-1.1566 -1.673238", "-1.1566 0.0"),
@@ -1316,3 +1330,13 @@ def test_l030_reports_a_guard_that_fires_before_the_robot_has_moved():
     assert help == "write `time 10 s`: the limit is in milliseconds"
     assert _messages("L030", body % "100 ms") == []  # 24 mm: the robot has crossed the line
     assert _messages("L030", body.replace(" -> abort", "") % "10 ms") == []  # the block's own end
+
+
+def test_l003_reports_an_area_that_reaches_far_beyond_the_field():
+    body = ('section main {\n  block "b" trace left { speed 50 pd 1 1\n'
+            '    until { area rect (%s, 400 mm) .. (1100 mm, 600 mm)\n    time 9 s -> abort } }\n}')
+    [(line, message, _)] = _messages("L003", LIGHT + body % "4500 mm")  # the field is 2000 mm wide
+    assert line == 6 and "reaches x 4500 mm, more than the field's own size" in message
+    assert _messages("L003", LIGHT + body % "3900 mm") == []  # over the edge: "past this line"
+    assert _messages("L003", LIGHT + body % "-1900 mm") == []
+    assert len(_messages("L003", LIGHT + body % "-2100 mm")) == 1
