@@ -428,9 +428,37 @@ def _command_word(argv: list[str]) -> str | None:
     return next((a for a in argv if not a.startswith("-")), None)
 
 
+def _columns() -> int:
+    """The terminal's width as `shutil.get_terminal_size` gives it ($COLUMNS, else the terminal,
+    else 80), without importing shutil (with bz2 and lzma, 4 ms of `aek check`)."""
+    try:
+        columns = int(os.environ.get("COLUMNS", "0"))
+    except ValueError:
+        columns = 0
+    if columns <= 0:
+        try:
+            columns = os.get_terminal_size(sys.__stdout__.fileno()).columns  # type: ignore[union-attr]
+        except (AttributeError, ValueError, OSError):
+            columns = 0
+    return columns or 80
+
+
+class _Formatter(argparse.HelpFormatter):
+    """argparse's help layout. argparse makes a formatter for every option it is given, to check
+    it, and the default one asks shutil for the width."""
+
+    def __init__(self, prog: str, **kwargs) -> None:
+        kwargs.setdefault("width", _columns() - 2)  # what argparse takes off shutil's width
+        super().__init__(prog, **kwargs)
+
+
 class _Parser(argparse.ArgumentParser):
     """argparse's parser, with the offending value in its errors shown safe (an option value may
     hold an escape sequence that would otherwise reach the terminal raw)."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        kwargs.setdefault("formatter_class", _Formatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message: str):
         self.print_usage(sys.stderr)
@@ -457,13 +485,6 @@ def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     return top
 
 
-def threading_main() -> bool:
-    """Signal handlers can be set only in the main thread (tests may call main() elsewhere)."""
-    import threading
-
-    return threading.current_thread() is threading.main_thread()
-
-
 def _terminate(signum, frame) -> None:
     raise Terminated
 
@@ -478,7 +499,10 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "handler", None):
         parser.print_help(sys.stderr)
         return EXIT_USAGE
-    previous = signal.signal(signal.SIGTERM, _terminate) if threading_main() else None
+    try:
+        previous = signal.signal(signal.SIGTERM, _terminate)
+    except ValueError:  # not the main thread (a test may call main() elsewhere): not ours to set
+        previous = None
     try:
         return args.handler(args)
     except KeyboardInterrupt:
@@ -500,5 +524,31 @@ def main(argv: list[str] | None = None) -> int:
             signal.signal(signal.SIGTERM, previous)
 
 
+QUICK_EXIT = frozenset({"check", "lint", "fmt"})
+"""Commands that read files and write text and whole files, and leave nothing to clean up."""
+
+
+def program() -> int:
+    """The `aek` program (its console script): `main`, then, after a command of QUICK_EXIT, an
+    exit that skips the interpreter's teardown.
+
+    Why: freeing the modules and objects of pydantic, the AST and the parser one by one at exit
+    is some 4 ms of a 150 ms `aek check`, spent on memory the system takes back whole. The
+    output is flushed first; a process that still has something to clean up (a temporary cache
+    folder) exits the usual way.
+    """
+    from .fsutil import FRESH_DIRS
+
+    code = main()
+    if _command_word(sys.argv[1:]) not in QUICK_EXIT or FRESH_DIRS:
+        return code
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except OSError:  # a closed pipe (`aek check | head`): the output went as far as it could
+        pass
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(program())

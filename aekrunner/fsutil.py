@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import os
 import stat
-import tempfile
 from pathlib import Path
 
 
@@ -47,6 +46,8 @@ def atomic_write(path: str | Path, text: str) -> None:
         umask = os.umask(0)
         os.umask(umask)
         mode = 0o666 & ~umask
+    import tempfile  # here: its import (random, hashlib) is a cost `aek check` need not pay
+
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
@@ -118,6 +119,8 @@ def user_cache_dir() -> Path:
 
 
 def _private_temp_dir() -> Path:
+    import tempfile
+
     path = Path(tempfile.gettempdir()) / f"aekrunner-{os.getuid()}"
     try:
         path.mkdir(mode=0o700)
@@ -131,10 +134,17 @@ def _private_temp_dir() -> Path:
     return _fresh_temp_dir()  # a link, someone else's, or open to others: not to be trusted
 
 
+FRESH_DIRS: list[Path] = []
+"""The folders `_fresh_temp_dir` made: removed at the interpreter's exit (so the `aek` program
+does not skip that exit while there are any: `cli.program`)."""
+
+
 def _fresh_temp_dir() -> Path:
     import atexit
     import shutil
+    import tempfile
 
     path = Path(tempfile.mkdtemp(prefix="aekrunner-"))
+    FRESH_DIRS.append(path)
     atexit.register(shutil.rmtree, path, True)
     return path

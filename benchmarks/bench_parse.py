@@ -3,10 +3,11 @@
 Prints lines/s for aek (parse, AST, validate) and for Lark alone on the same
 text, and their ratio; then the wall time of `aek check` on a shipped file as a
 whole process, next to a bare `python -c pass` start-up as its baseline.
-Targets: at least 10,000 lines/s, and at least 0.6 of Lark's speed (the same basic-lexer parser
-that `aek check` runs first); `aek check` at most 0.15 s (bench_startup.py measures it more
-carefully). The process figure is for the README's install (`pip install .`); an editable install
-adds its import hook to every start-up.
+Targets: at least 10,000 lines/s, and at least 0.6 of Lark's speed (Lark's own LALR parser of
+the grammar with its basic lexer, which is what `aek check`'s fast path reproduces with its own
+lexer and Lark's stand-alone parser: dsl/fastparse.py); `aek check` at most 0.15 s
+(bench_startup.py measures it more carefully). The process figure is for the README's install
+(`pip install .`); an editable install adds its import hook to every start-up.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import sys
 import time
 from pathlib import Path
 
-from aekrunner.dsl.grammar import fast_parser
+from aekrunner.dsl.grammar import build_lark
 from aekrunner.dsl.load import load
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -82,7 +83,7 @@ def best_of(fn, repeat: int = 5) -> float:
 def main() -> None:
     text = generate(10_000)
     n_lines = text.count("\n")
-    lark = fast_parser()  # the parser `aek check` runs on a text without keywords as names
+    lark = build_lark("basic")  # bare Lark: the tree `aek check`'s fast path builds
     lark.parse(text)  # warm up
     loaded = load("bench.aek", text)
     assert loaded.ok, loaded.diagnostics[:3]

@@ -1,18 +1,28 @@
-"""Loads the Lark grammar once per process, from an on-disk cache keyed by the grammar's hash.
+"""The grammar's text and its two parsers, each made once per process.
 
-Building the LALR tables takes a quarter of a second; loading them from the
-cache takes about ten milliseconds, which keeps ``aek check`` quick.
+``fast_parser()`` is the one a correct text needs (``fastparse``); ``parser()``
+is Lark's own, with the contextual lexer, for texts the fast one refuses.
+Building the LALR tables takes a quarter of a second; both parsers keep them
+in the user's cache folder, keyed by the grammar. Lark is imported only when
+``parser()`` is first called: a check of a correct file never imports it.
 """
 
 from __future__ import annotations
 
-import hashlib
 import importlib
 import importlib.util
 import sys
 import types
 from functools import lru_cache
 from pathlib import Path
+from typing import TYPE_CHECKING
+
+from .. import __version__
+
+if TYPE_CHECKING:
+    from lark import Lark
+
+    from .fastparse import FastParser
 
 
 class _Deferred(types.ModuleType):
@@ -29,7 +39,8 @@ class _Deferred(types.ModuleType):
 def _defer_interegular() -> None:
     """Makes lark's `import interegular` (for the collision check of strict mode) cost nothing
     until it is used: building the tables runs that check, loading them from the cache does not,
-    and the import costs `aek check` about 10 ms. Must run before lark is first imported."""
+    and the import costs a check that needs Lark about 10 ms. Must run before lark is first
+    imported."""
     if "interegular" in sys.modules or "lark" in sys.modules:
         return
     spec = importlib.util.find_spec("interegular")
@@ -40,13 +51,8 @@ def _defer_interegular() -> None:
     sys.modules["interegular"] = placeholder
 
 
-_defer_interegular()
+_defer_interegular()  # at import: parse.py imports this module before it first imports lark
 
-# after the deferral above, which must run before lark is first imported
-from lark import Lark  # noqa: E402
-from lark.lark import PostLex  # noqa: E402
-
-from .. import __version__  # noqa: E402
 
 GRAMMAR_FILE = "aek.lark"
 
@@ -71,20 +77,27 @@ def _cache_dir() -> Path:
 
 
 _comments: list = []
+"""The comment tokens of the text being parsed: Lark ignores them, the formatter needs them."""
 
-class _NamesEverywhere(PostLex):
-    """Lets every state's lexer match a name, so a word is never split into a keyword and a rest.
+
+def _names_everywhere():
+    """A postlexer that lets every state's lexer match a name, so a word is never split into a
+    keyword and a rest.
 
     The contextual lexer only knows the terminals the parser accepts in its
     state; without a name among them, `speedx` would lex as `speed` then `x`.
     With it, a word that is a keyword the state accepts is that keyword and
     any other word is a name (which the parser then accepts or rejects whole).
     """
+    from lark.lark import PostLex
 
-    always_accept = ("IDENT",)
+    class NamesEverywhere(PostLex):
+        always_accept = ("IDENT",)
 
-    def process(self, stream):
-        return stream
+        def process(self, stream):
+            return stream
+
+    return NamesEverywhere()
 
 
 def drain_comments() -> list:
@@ -94,22 +107,16 @@ def drain_comments() -> list:
     return out
 
 
-def _build(lexer: str, postlex: PostLex | None) -> Lark:
-    text = grammar_text()
-    digest = hashlib.sha256((text + __version__ + lexer).encode()).hexdigest()[:16]
-    cache_dir = _cache_dir()
-    cache: str | bool = str(cache_dir / f"grammar-{digest}.cache")
-    return Lark(
-        text,
-        parser="lalr",
-        lexer=lexer,
-        strict=True,
-        postlex=postlex,
-        propagate_positions=True,
-        maybe_placeholders=False,
-        cache=cache,
-        lexer_callbacks={"COMMENT": _comments.append},
-    )
+LARK_OPTIONS = {"parser": "lalr", "strict": True, "propagate_positions": True,
+                "maybe_placeholders": False}
+"""What both parsers are built with: LALR, no silent conflict resolution, positions on nodes."""
+
+
+def build_lark(lexer: str, **options) -> Lark:
+    """A Lark parser of the grammar with this lexer (imports Lark)."""
+    from lark import Lark
+
+    return Lark(grammar_text(), lexer=lexer, **LARK_OPTIONS, **options)
 
 
 @lru_cache(maxsize=1)
@@ -123,21 +130,29 @@ def parser() -> Lark:
     is the end of the run, not a section named ``finish``. The error-recovering
     path in ``recover`` drives this same parser, and lexes as this lexer does.
     """
-    return _build("contextual", _NamesEverywhere())
+    import hashlib
+
+    digest = hashlib.sha256((grammar_text() + __version__ + "contextual").encode()).hexdigest()
+    return build_lark("contextual", postlex=_names_everywhere(),
+                      cache=str(_cache_dir() / f"grammar-{digest[:16]}.cache"),
+                      lexer_callbacks={"COMMENT": _comments.append})
 
 
 @lru_cache(maxsize=1)
-def fast_parser() -> Lark:
-    """The same grammar with the basic lexer, which reads every keyword as a keyword.
+def fast_parser() -> FastParser:
+    """The fast path: the same grammar read with every keyword as a keyword (``fastparse``).
 
-    It is the fast path: the contextual lexer compiles a scanner for each of
-    some forty parser states on its first use (about 20 ms of `aek check`). A
-    text the basic lexer parses, the contextual one parses the same way (a
-    keyword is read as a name only where the keyword would not fit), so only a
-    text it refuses, one that uses a keyword as a name or has an error, goes on
-    to ``parser()``.
+    The contextual lexer compiles a scanner for each of some forty parser
+    states on its first use (about 20 ms of `aek check`), and Lark's import
+    costs as much again. A text the fast parser parses, the contextual one
+    parses the same way (a keyword is read as a name only where the keyword
+    would not fit), so only a text it refuses, one that uses a keyword as a
+    name or has an error, goes on to ``parser()``.
     """
-    return _build("basic", None)
+    from .fastparse import load_fast_parser
+
+    return load_fast_parser(repr((sorted(LARK_OPTIONS.items()), grammar_text())),
+                            lambda: build_lark("basic"), _comments.append)
 
 
 def terminal_words() -> dict[str, str]:

@@ -12,15 +12,16 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Sequence
 from functools import lru_cache
-from typing import NamedTuple
-
-from lark import Token
+from typing import TYPE_CHECKING, NamedTuple
 
 from . import spec as S
 from .kinds import CONDITIONS, METHODS
 from .positions import lexed
 from .suggest import edit_distance, nearest
 from .units import DIMENSION_WORDS, UNITS, UNITS_OF
+
+if TYPE_CHECKING:
+    from lark import Token
 
 
 class Asked(NamedTuple):

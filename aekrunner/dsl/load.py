@@ -13,7 +13,6 @@ from typing import TYPE_CHECKING
 from ..fsutil import NotRegularFile, read_regular
 from . import ast as A
 from .diagnostics import Diagnostic, Reporter, sort_key
-from .grammar import parser as _parser  # noqa: F401 - before parse imports lark: see grammar.py
 from .parse import MAX_BYTES, parse_text
 
 if TYPE_CHECKING:

@@ -9,16 +9,17 @@ from __future__ import annotations
 import re
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
-
-from lark import Token, Tree
-from lark.exceptions import UnexpectedInput
+from typing import TYPE_CHECKING, Any
 
 from . import ast as A
 from .diagnostics import Diagnostic, Reporter
+from .fastparse import Refused
 from .grammar import drain_comments, fast_parser, parser
 from .kinds import CONDITIONS, METHODS, node_fields, option_field
 from .positions import Positions
+
+if TYPE_CHECKING:
+    from lark import Token, Tree
 
 MAX_DEPTH = 64
 """Deepest nesting of the parse tree that we accept (normal files stay under 12)."""
@@ -45,6 +46,11 @@ def _unquote(tok: Token) -> str:
     for ch in it:
         out.append(next(it, "\\") if ch == "\\" else ch)
     return "".join(out)
+
+
+def _is_token(value: object) -> bool:
+    """A token of either parser (each has its own class), not a plain string a rule made."""
+    return isinstance(value, str) and hasattr(value, "type")
 
 
 _FILL: dict[type, dict] = {}
@@ -82,7 +88,7 @@ class BuildAst:
             fn = calls.get(node.data)
             if fn is None:
                 fn = calls[node.data] = getattr(self, node.data, None) or self._declared(node.data)
-            return fn(node.meta, *[walk(c) if isinstance(c, Tree) else c for c in node.children])
+            return fn(node.meta, *[c if isinstance(c, str) else walk(c) for c in node.children])
 
         return walk(tree)
 
@@ -116,7 +122,7 @@ class BuildAst:
         return name
 
     def profile_decl(self, meta, name, *rest):
-        base = rest[0] if rest and isinstance(rest[0], Token) else None
+        base = rest[0] if rest and _is_token(rest[0]) else None
         fields = rest[1:] if base is not None else rest
         return _c(A.Profile, span=self._s(meta), name=str(name), base=str(base) if base else None,
                   base_span=self.pos.token(base) if base else None, fields=tuple(fields))
@@ -302,7 +308,7 @@ def _too_deep(tree: Tree) -> tuple[Tree, str] | None:
         if depth > MAX_DEPTH:
             return node, why if longest * 2 > depth else "nesting"
         for c in node.children:
-            if isinstance(c, Tree):
+            if not isinstance(c, str):  # a subtree, not a token
                 run = chain + 1 if c.data == node.data else 1
                 op = _CHAINS.get(c.data)
                 if op and run > longest:
@@ -330,8 +336,8 @@ def _malformed_number(tree: Tree, text: str) -> bool:
     """
     from .hints import malformed_number_end
 
-    return any(malformed_number_end(text, tok) is not None
-               for tok in tree.scan_values(lambda v: isinstance(v, Token) and v.type == "NUMBER"))
+    tokens: list[Any] = [c for sub in tree.iter_subtrees() for c in sub.children if _is_token(c)]
+    return any(malformed_number_end(text, tok) is not None for tok in tokens if tok.type == "NUMBER")
 
 
 def parse_text(text: str, file: str = "<string>") -> ParseResult:
@@ -363,7 +369,9 @@ def _parse(text: str, file: str) -> ParseResult:
         text = " " + text[1:]  # a byte-order mark reads as blank space, keeping columns
     try:
         tree = fast_parser().parse(text)
-    except UnexpectedInput:  # a keyword used as a name, or a syntax error
+    except Refused:  # a keyword used as a name, or a syntax error
+        from lark.exceptions import UnexpectedInput
+
         drain_comments()
         try:
             tree = parser().parse(text)

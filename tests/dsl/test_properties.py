@@ -87,8 +87,7 @@ def test_shipped_files_round_trip_through_json():
 def test_the_fast_lexer_parses_as_the_contextual_one_whenever_it_parses(name, data):
     """The basic lexer is only a fast path: a text it parses, the contextual lexer (which reads a
     keyword as a name where the keyword does not fit) parses to the same tree."""
-    from lark.exceptions import UnexpectedInput
-
+    from aekrunner.dsl.fastparse import Refused
     from aekrunner.dsl.grammar import fast_parser, parser
 
     text = SHIPPED[name]
@@ -97,6 +96,6 @@ def test_the_fast_lexer_parses_as_the_contextual_one_whenever_it_parses(name, da
     edited = text[:i] + data.draw(st.sampled_from(WORDS)) + text[j:]
     try:
         fast = fast_parser().parse(edited)
-    except UnexpectedInput:
+    except Refused:
         return
     assert parser().parse(edited) == fast

@@ -98,14 +98,30 @@ def test_check_of_a_clean_file_loads_only_the_fast_parser(tmp_path):
     assert got["status"] == 0 and got["parsers"] == ["fast_parser", "parser"]
 
 
-def test_grammar_from_the_cache_needs_no_interegular(tmp_path):
-    """Lark imports interegular for strict mode's terminal collision check, which only building
-    the tables runs: the first check builds them (and needs it), the next loads them."""
+def test_a_clean_file_is_checked_without_lark_once_the_fast_parser_is_cached(tmp_path):
+    """The first check generates the fast path's module with Lark (fastparse.py); every later
+    one imports that module alone: neither Lark nor interegular."""
     first = _probe(tmp_path, "check", "-q", str(STRATEGY))
-    assert first["status"] == 0
-    assert list((tmp_path / "cache" / "aekrunner").glob("grammar-*.cache"))
+    assert first["status"] == 0 and "lark" in first["modules"]
+    assert list((tmp_path / "cache" / "aekrunner").glob("aek_fastparse_*.py"))
     second = _probe(tmp_path, "check", "-q", str(STRATEGY))
     assert second["status"] == 0
+    assert _loaded(second["modules"], ("lark",)) == []
+    assert second["interegular"] == "_Deferred"  # the stand-in of grammar.py, never used
+
+
+def test_the_contextual_parser_from_its_cache_needs_no_interegular(tmp_path):
+    """Lark imports interegular for strict mode's terminal collision check, which only building
+    the tables runs: the first check that needs the contextual parser builds them (and needs
+    it), the next loads them."""
+    named = tmp_path / "named.aek"
+    named.write_text('strategy "s"\nconst time = 5 s\nsection main { block "b" stop '
+                     '{ until time time -> finish } }\n', encoding="utf-8")
+    first = _probe(tmp_path, "check", "-q", str(named))
+    assert first["status"] == 0
+    assert list((tmp_path / "cache" / "aekrunner").glob("grammar-*.cache"))
+    second = _probe(tmp_path, "check", "-q", str(named))
+    assert second["status"] == 0 and "lark" in second["modules"]
     assert second["interegular"] == "_Deferred"  # the stand-in, never used
     assert [m for m in second["modules"] if m.startswith("interegular.")] == []
 
