@@ -184,9 +184,9 @@ def outside_field(ctx: LintContext) -> Iterator[Finding]:
                 if a is not None and _off_field(a, m):
                     yield Finding(c, f"this area lies wholly outside the {size} field of `{m.name}`")
                 elif a is not None and (far := _far_corner(a, m)) is not None:
-                    yield Finding(c, f"this area reaches {far}, more than the field's own size "
-                                     f"beyond the {size} field of `{m.name}`: a unit or a digit "
-                                     "too many?")
+                    yield Finding(c, f"this area reaches {far}, more than half the field's size "
+                                     f"beyond the {size} field of `{m.name}`, where no robot "
+                                     "gets: a unit, a digit or a sign wrong?")
     for item in ctx.strategy.items:
         if isinstance(item, A.Correction):
             for f in item.fields:
@@ -204,15 +204,20 @@ def _off_field(a, m: MapFacts) -> bool:
     return x2 < 0 or y2 < 0 or x1 > m.width_mm or y1 > m.height_mm
 
 
+FAR_FRACTION = 0.5
+"""How far past the field's edge, as a fraction of its width (or height), an area may reach."""
+
+
 def _far_corner(a, m: MapFacts) -> str | None:
-    """The first coordinate of the area's bounding box that lies more than the field's own width
+    """The first coordinate of the area's bounding box that lies more than half the field's width
     (or height) beyond its edge, as `x 42500 mm`; None when there is none. Why so far: an area
-    that sticks out over the edge is a common way to write "anywhere past this line"; one that
-    sticks out by more than a whole field is a slip of the unit (`cm` for `mm`) or of a digit."""
+    that sticks out over the edge is a common way to write "anywhere past this line" (the shipped
+    strategies reach 1 m past it); one that reaches metres past it is a slip of the unit (`cm`
+    for `mm`), of a digit or of the sign (`-4500 mm` for `4500 mm`)."""
     lo, hi = _area_points(a)
     for axis, size, values in (("x", m.width_mm, (lo.x, hi.x)), ("y", m.height_mm, (lo.y, hi.y))):
         for v in values:
-            if v < -size or v > 2 * size:
+            if v < -FAR_FRACTION * size or v > (1 + FAR_FRACTION) * size:
                 return f"{axis} {v:g} mm"
     return None
 
@@ -1727,3 +1732,51 @@ def only_aborts(ctx: LintContext) -> Iterator[Finding]:
                           f"every way block `{b.name}` can end aborts the run ({ends}, all "
                           "`-> abort`), so no run gets past it")
 
+
+
+# ---- L037, L038: a turn's goal that is not what it looks like --------------------------------
+
+
+@rule("L037", "heading-past-full-turn", "a `turn to` a heading of a full turn or more",
+      "write the heading from 0 to 360 deg (or -360 to 0); to turn more than a full circle, use "
+      "`turn by` (docs/rules/L037.md)")
+def heading_past_full_turn(ctx: LintContext) -> Iterator[Finding]:
+    for _, b in ctx.blocks():
+        m = b.method
+        if not isinstance(m, A.TurnMethod) or m.mode != "to":
+            continue
+        deg = ctx.values.scalar(m.angle, "angle", "the angle")
+        if deg is None or abs(deg) < 360.0:
+            continue
+        same = math.fmod(deg, 360.0) + 0.0  # no -0
+        named = f" (`{m.angle.name}`)" if isinstance(m.angle, A.Ref) else ""
+        yield Finding(m.angle, f"`turn to {deg:g} deg`{named} in block `{b.name}` is the heading "
+                               f"{same:g} deg: a heading has no turns in it, and the robot takes "
+                               f"the short way round to {same:g} deg, not {abs(deg) / 360.0:.2g} "
+                               "turns")
+
+
+TOLERANCE_MOST_DEG = 45.0
+"""The widest `tolerance` that still means "at the goal": the default is 2 deg, and a turn
+tolerant by more than an eighth of a circle ends that far short of where it was sent."""
+
+
+@rule("L038", "tolerance-too-wide", f"a `turn` whose `tolerance` is wider than "
+      f"{TOLERANCE_MOST_DEG:g} deg", "write the tolerance in degrees, a few of them (the default "
+      "is 2 deg): docs/rules/L038.md")
+def tolerance_too_wide(ctx: LintContext) -> Iterator[Finding]:
+    for _, b, eff, own in _effective(ctx):
+        f = eff.get("tolerance")
+        if not isinstance(f, A.ToleranceField) or b.method.kind != "turn":
+            continue
+        deg = ctx.values.scalar(f.value, "angle", "`tolerance`")
+        if deg is None or deg <= TOLERANCE_MOST_DEG:
+            continue
+        hint = ""
+        if isinstance(f.value, A.Number) and f.value.unit == "rad":
+            hint = f"; `{f.value.text} rad` is {deg:.0f} deg: `{f.value.text} deg` meant?"
+        src = "" if "tolerance" in own else " (from `defaults`)"
+        yield Finding(own.get("tolerance", f), f"tolerance {deg:.3g} deg{src} ends `turn` block "
+                                               f"`{b.name}` as soon as the heading is within "
+                                               f"{deg:.3g} deg of its goal, so it may hardly "
+                                               f"turn{hint}")

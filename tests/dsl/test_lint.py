@@ -239,6 +239,18 @@ CASES = [
      4, 33,
      'section main {\n  block "b" straight { speed 30 until { distance 1 m\n time 5 s -> abort } }\n'
      '  block "c" stop { until time 1 s -> finish }\n}'),
+    ("L037",
+     'section main {\n  block "b" turn to 500 deg { speed 30 }\n'
+     '  block "c" stop { until time 1 s -> finish }\n}',
+     4, 21,
+     'section main {\n  block "b" turn to 140 deg { speed 30 }\n'
+     '  block "c" stop { until time 1 s -> finish }\n}'),
+    ("L038",
+     'section main {\n  block "b" turn to 90 deg { speed 30 tolerance 3 rad }\n'
+     '  block "c" stop { until time 1 s -> finish }\n}',
+     4, 39,
+     'section main {\n  block "b" turn to 90 deg { speed 30 tolerance 45 deg }\n'
+     '  block "c" stop { until time 1 s -> finish }\n}'),
     ("L034",
      "profile sim {\n  wheel_radius 40 mm\n  k_f -0.870303 -31.9978 -1.1566 0\n}\n" + STOP,
      5, 3,
@@ -1065,6 +1077,14 @@ SILENT_MUTANTS = [
     ("L003", "in_2010.aek",
      ("area rect (4250 mm, 2950 mm)", "area rect (4250 cm, 2950 mm)"),
      'unit: bottom."ガレージ手前まで": `4250 mm` -> `4250 cm`'),
+    ("L003", "in_2010.aek",
+     ("area rect (4500 mm, 250 mm) .. (4700 mm, 800 mm)",
+      "area rect (-4500 mm, 250 mm) .. (4700 mm, 800 mm)"),
+     'number-length: bottom."下直線": `4500 mm` -> `-4500 mm` (negated)'),
+    ("L037", "out_2010.aek", ("const EXIT_HEADING = 250 deg", "const EXIT_HEADING = 500 deg"),
+     "number-angle: const EXIT_HEADING: `250 deg` -> `500 deg` (x2)"),
+    ("L038", "out_2010.aek", ("speed     40\n    tolerance 3 deg", "speed     40\n    tolerance 3 rad"),
+     'unit: seesaw."ループ脱出": `3 deg` -> `3 rad`'),
     ("L034", "in_2010.aek", ("-0.870303 -31.9978", "-0.870303 31.9978"),
      "number-plain: profile sim: `-31.9978` -> `31.9978` (negated)"),
     ("L034", "in_2010.aek", ("-1.1566 -1.673238", "-1.1566 0.0"),
@@ -1270,13 +1290,14 @@ def _edited(text: str, old: str, new: str) -> str:
 # the area of `シーソー手前`, which may end on its `distance` before reaching that area).
 CAMPAIGN = [
     ("M0004", "out", "edit", ("rect (4950 mm, 1300 mm)", "rect (9900 mm, 1300 mm)"),
-     "L027", "rect (9900 mm, 1300 mm)"),
+     ("L003", "L027"), "rect (9900 mm, 1300 mm)"),  # 4440 mm past the field's edge: L003 too
     ("M0282", "in", "edit", ("rect (1550 mm, 1250 mm) .. (1900 mm, 1320 mm)", "circle I_EAST r 60 mm"),
      "L027", "area circle I_EAST r 60 mm\n      time 30 s"),
     ("M0344", "in", "edit", ("(4700 mm, 800 mm)", "(4700 mm, 400 mm)"), "L027", "(4700 mm, 400 mm)"),
     ("M0397", "out", "edit", ("(0 mm, 400 mm) .. (700 mm, 800 mm)", "(0 mm, 400 mm) .. (-700 mm, 800 mm)"),
      "L027", "(-700 mm, 800 mm)"),
-    ("M0117", "in", "edit", ("(4300 mm, 3300 mm)", "(4300 mm, -3300 mm)"), "L028", "(4300 mm, -3300 mm)"),
+    ("M0117", "in", "edit", ("(4300 mm, 3300 mm)", "(4300 mm, -3300 mm)"), ("L003", "L028"),
+     "(4300 mm, -3300 mm)"),
     ("M0027", "out", "swap", ("右直線", "右上カーブ"), "L028", "rect (4950 mm, 1300 mm)"),
     ("M0141", "in", "swap", ("G線～バンプ手前", "バンプ"), "L028", "rect (1550 mm, 1250 mm)"),
     ("M0272", "in", "swap", ("坂道後", "ノッチ周回"), "L028", "rect (3200 mm, 900 mm)"),
@@ -1287,7 +1308,7 @@ CAMPAIGN = [
 
 
 @pytest.mark.parametrize(("mid", "side", "kind", "args", "code", "at"), CAMPAIGN,
-                         ids=[c[0] for c in CAMPAIGN])
+                         ids=[str(c[0]) for c in CAMPAIGN])
 def test_l027_l028_catch_the_campaigns_silent_area_mutants(mid, side, kind, args, code, at):
     from aekrunner.dsl.load import load
     from aekrunner.run.mapfacts import map_facts
@@ -1300,7 +1321,8 @@ def test_l027_l028_catch_the_campaigns_silent_area_mutants(mid, side, kind, args
     loaded = load(str(path), mutant)
     facts, _ = map_facts(loaded.strategy, str(path))
     # the one finding, at the area: nothing else spoke of this mutant before
-    assert [(d.code, d.span.line) for d in lint_loaded(loaded, facts)] == [(code, line)]
+    codes = code if isinstance(code, tuple) else (code,)
+    assert [(d.code, d.span.line) for d in lint_loaded(loaded, facts)] == [(c, line) for c in codes]
 
 
 @pytest.mark.parametrize("code", ["L027", "L028"])
@@ -1336,7 +1358,7 @@ def test_l003_reports_an_area_that_reaches_far_beyond_the_field():
     body = ('section main {\n  block "b" trace left { speed 50 pd 1 1\n'
             '    until { area rect (%s, 400 mm) .. (1100 mm, 600 mm)\n    time 9 s -> abort } }\n}')
     [(line, message, _)] = _messages("L003", LIGHT + body % "4500 mm")  # the field is 2000 mm wide
-    assert line == 6 and "reaches x 4500 mm, more than the field's own size" in message
-    assert _messages("L003", LIGHT + body % "3900 mm") == []  # over the edge: "past this line"
-    assert _messages("L003", LIGHT + body % "-1900 mm") == []
-    assert len(_messages("L003", LIGHT + body % "-2100 mm")) == 1
+    assert line == 6 and "reaches x 4500 mm, more than half the field's size" in message
+    assert _messages("L003", LIGHT + body % "2900 mm") == []  # over the edge: "past this line"
+    assert _messages("L003", LIGHT + body % "-900 mm") == []
+    assert len(_messages("L003", LIGHT + body % "-1100 mm")) == 1
