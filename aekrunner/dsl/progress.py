@@ -1,6 +1,7 @@
-"""How far along the course's line the robot is, at least, when each block of a plan starts.
+"""How far along the course's line the robot is, at least and at most, when each block starts.
 
-Lint rule L028 needs to know that an `area` lies behind the robot. It knows it only where it can
+Lint rule L028 needs to know that an `area` lies behind the robot, and L030 how far ahead of it
+an area is at the least. It knows it only where it can
 be sure of where the robot is, from what holds on the field and one assumption, that a `trace`
 block follows the line in the course's direction of travel (a course is run one way; a strategy
 that turns the robot round to trace back along the line is not foreseen):
@@ -20,6 +21,7 @@ one of several routes is known only when all of them agree. An unknown bound cla
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
@@ -137,3 +139,73 @@ def progress_at_start(plan: P.Plan, line: CourseLine, grow_mm: float) -> dict[in
             return state
         state = new
     return dict.fromkeys(state)
+
+
+def _first_ahead(found: list[Stretch], at: float) -> Stretch | None:
+    return next(((enter, leave) for enter, leave in found if leave >= at), None)
+
+
+def _most_after(item: P.Item, way: P.EndCondition | None, most: float | None, least: Bound,
+                near: Near) -> tuple[bool, float | None]:
+    """(whether the way happens, the most progress the robot can have after the item ends by
+    it; None: unknown). A forward trace ending on an area stops at the first place where the line
+    comes near it: at most where that is from the most it had, and in any case inside one of the
+    area's stretches at or after the least it had."""
+    if not isinstance(item, P.Block):
+        return True, most
+    if traces_forward(item.method) and isinstance(way, P.AreaEnd):
+        found = near(way.area)
+        ahead = _first_ahead(found, most) if most is not None else None
+        if ahead is not None:
+            return True, max(ahead[0], most)  # type: ignore[type-var]  # most is known here
+        start = least.progress if least is not None else None
+        leaves = [leave for _, leave in found if start is None or leave >= start]
+        return bool(leaves), max(leaves, default=None)
+    if isinstance(item.method, P.Stop):
+        return True, most
+    return True, None  # driven on by time or distance, or off the line: unknown
+
+
+def progress_most_at_start(plan: P.Plan, line: CourseLine, grow_mm: float,
+                           least: dict[int, Bound]) -> dict[int, float | None]:
+    """Item index -> the most progress the robot can have when the item starts (None: unknown),
+    given the least of ``progress_at_start``. Lint rule L030 needs it: how far an area is at the
+    least, along the line, from where a block starts."""
+    found: dict[Area, list[Stretch]] = {}
+
+    def near(area: Area) -> list[Stretch]:
+        if area not in found:
+            found[area] = stretches(line, area, grow_mm)
+        return found[area]
+
+    state: dict[int, float | None] = {}
+    for _ in range(4 * len(plan.items) + 8):
+        new: dict[int, float | None] = {}
+        if plan.start.index >= 0:
+            new[plan.start.index] = 0.0
+        for i, most in state.items():
+            for j, way in ways_on(plan.items[i]):
+                happens, after_most = _most_after(plan.items[i], way, most, least.get(i), near)
+                if j < 0 or not happens:
+                    continue
+                if j in new:
+                    old = new[j]
+                    new[j] = None if old is None or after_most is None else max(old, after_most)
+                else:
+                    new[j] = after_most
+        if new == state:
+            return state
+        state = new
+    return dict.fromkeys(state)
+
+
+def least_way(found: list[Stretch], least: float | None, most: float) -> float | None:
+    """The least distance along the line from a robot somewhere from ``least`` to ``most`` to the
+    first place near an area (its stretches ``found``): 0 when a stretch meets that span; None
+    when the line never comes near it ahead (an area behind is rule L028's; the way round a lap
+    to it is not claimed)."""
+    lo = -math.inf if least is None else least
+    if any(enter <= most and leave >= lo for enter, leave in found):
+        return 0.0
+    ahead = [enter for enter, _ in found if enter > most]
+    return min(ahead) - most if ahead else None

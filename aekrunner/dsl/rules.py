@@ -13,12 +13,20 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
 
 from .. import plan as P
-from ..field import area_within
+from ..field import Area, area_within
 from . import ast as A
 from . import text as T
 from .courseline import CourseLine, nearest, stretches
 from .kinds import CONDITIONS, METHODS, condition_syntax, method_syntax
-from .progress import Known, behind, progress_at_start
+from .progress import (
+    Bound,
+    Known,
+    behind,
+    least_way,
+    progress_at_start,
+    progress_most_at_start,
+    traces_forward,
+)
 from .scope import blocks as scoped_blocks
 from .scope import effective as scoped_effective
 from .scope import scoped
@@ -1288,6 +1296,7 @@ def time_too_short(ctx: LintContext) -> Iterator[Finding]:
     plan = ctx.plan
     if plan is None:
         return
+    along = _AlongLine.of(ctx)
     for b, blk in _paired(ctx):
         if not _speed(blk.method) or blk.method.kind not in DRIVING:
             continue  # L031 reports a driving block at speed 0
@@ -1296,15 +1305,92 @@ def time_too_short(ctx: LintContext) -> Iterator[Finding]:
         speed = max([_speed(blk.method)] + [_speed(src.method) for src, _ in into.entries])
         mm_s = speed * _mm_per_s_per_speed(ctx)
         needs = _needs(ctx, b, blk, into, mm_s)
+        ahead = along.needs(ctx, b, blk, speed) if along is not None else []
         for t, pt in zip(ctx.until(b), blk.conditions):
             if not (isinstance(t, A.TimeCond) and isinstance(pt, P.TimeEnd)):
                 continue
             short = next((n for n in needs if pt.time_ms / 1000.0 < TIME_MARGIN * n.seconds
                           and not _time_is_the_goal(t, n.cond)), None)
+            late = next((n for n in ahead if pt.time_ms / 1000.0 < n.seconds and _is_guard(t)
+                         and not _time_is_the_goal(t, n.cond)), None)
             if short is not None:
                 yield _too_short(b, t, pt, short, speed, mm_s)
+            elif late is not None:
+                yield _too_short_along(b, t, pt, late)
             elif _stops_a_standing_robot(t, pt, mm_s):
                 yield _guard_too_short(b, t, pt, speed, mm_s)
+
+
+@dataclass
+class _AlongLine:
+    """L030's second estimate, with the map: the way to a trace's `area` along the course's line,
+    from the furthest the robot can be when the block starts (dsl/progress.py), and the time that
+    takes at the block's speed. The estimate is close, not a wide bound (the shipped runs trace at
+    0.9 to 1.1 of the model's mm/s), so it warns at a margin of 1, and for guards only (a `time`
+    that branches away): even at that speed the guard fires first."""
+
+    line: CourseLine
+    least: dict[int, Bound]
+    most: dict[int, float | None]
+    mm_per_speed: float
+    lag_s: float  # the time constant of the balancer's speed filter: how long an entry speed lasts
+
+    @classmethod
+    def of(cls, ctx: LintContext) -> _AlongLine | None:
+        found = _course_line(ctx)
+        if found is None or ctx.plan is None:
+            return None
+        line = found[1]
+        least = progress_at_start(ctx.plan, line, LINE_NEAR_MM)
+        prof = ctx.plan.profiles.get(ctx.plan.default_profile)
+        a_r = prof.a_r if prof is not None and prof.a_r is not None else SPEED_FILTER_A_R
+        return cls(line, least, progress_most_at_start(ctx.plan, line, LINE_NEAR_MM, least),
+                   _mm_per_s_per_speed(ctx), DRIVE_TICK_MS / 1000.0 / (1.0 - a_r))
+
+    def needs(self, ctx: LintContext, b: A.Block, blk: P.Block, entry: float) -> list[Need]:
+        """For a forward trace, its areas with the least time each needs along the line."""
+        most = self.most.get(blk.index)
+        if most is None or not (isinstance(blk.method, P.Trace) and blk.method.speed > 0):
+            return []
+        least = self.least.get(blk.index)
+        v = blk.method.speed * self.mm_per_speed
+        # the speed filter lets the speed it came in at carry it at most this much further
+        carried = max(0.0, entry * self.mm_per_speed - v) * self.lag_s
+        ends = {id(c): pc for c, pc in zip(ctx.until(b), blk.conditions)}
+        out: list[Need] = []
+        for c, area in _goal_areas(ctx, b):
+            way = least_way(stretches(self.line, area, LINE_NEAR_MM),
+                            least.progress if least is not None else None, most)
+            end = ends.get(id(c))
+            if way is None or way <= carried or end is None:
+                continue
+            after = f" after `{least.block}` ends in its area" if least is not None and least.block \
+                else ""
+            out.append(Need(c, end, f"the {way:.0f} mm along the line from where the block "
+                                    f"starts{after} to this area", (way - carried) / v))
+        return out
+
+
+def _is_guard(t: A.TimeCond) -> bool:
+    """A time that branches away (to `abort`, a recovery): firing early goes somewhere else. A
+    time that goes on to the next block as the area does only starts that block a little early,
+    which the close estimate along the line is not sure enough to call a mistake."""
+    return t.branch is not None and not isinstance(t.branch, A.NextTarget)
+
+
+SPEED_FILTER_A_R = 0.996
+"""The balancer's low-pass factor of the speed command per drive tick (runtime/balancer.py): a
+time constant of about a second."""
+
+
+def _too_short_along(b: A.Block, t: A.TimeCond, pt: P.TimeEnd, late: Need) -> Finding:
+    """L030's finding for a guard that fires before the robot can have traced to its area."""
+    need = late.seconds
+    return Finding(t, f"`{T.condition(t, with_branch=False)}` ends block `{b.name}` before "
+                      f"`{late.end.text}` can fire: at its speed the robot needs about "
+                      f"{need:.2g} s for {late.what}, and the time is {pt.time_ms / 1000.0:.3g} s",
+                   "give the block more time, or check that the blocks before it still bring "
+                   f"the robot near the area (write at least `time {max(1, math.ceil(1.5 * need))} s`)")
 
 
 def _in_ms(t: A.TimeCond) -> str | None:
@@ -1469,8 +1555,9 @@ def _condition_node(ctx: LintContext, blk: P.Block, way: P.EndCondition) -> A.No
 
 def _means_to_park(ctx: LintContext, plan: P.Plan, garage: RectArea) -> bool:
     """True when the strategy names a place in the garage: a navigation target or a point
-    constant inside it, or an `area` end or an area constant within it. A practice strategy that
-    stops after a few sections names none, and finishing outside the garage is its plan."""
+    constant inside it, or an `area` end or an area constant within it; or when the run ends in
+    an area that reaches the garage. A practice strategy that stops after a few sections does
+    neither, and finishing outside the garage is its plan."""
     places: list[object] = list(ctx.checked.symbols.const_values.values())
     for item in plan.items:
         if isinstance(item, P.Block):
@@ -1482,7 +1569,9 @@ def _means_to_park(ctx: LintContext, plan: P.Plan, garage: RectArea) -> bool:
             return True
         if isinstance(v, (P.RectArea, P.CircleArea)) and area_within(v, garage):
             return True
-    return False
+    # or the last area before `finish` reaches up to the garage: the run ends at its door
+    last = _last_areas(plan, P.FINISH, set()) or []
+    return any(_gap_mm(w.area, garage) == 0 for _, w in last)
 
 
 def _into_garage(garage: RectArea) -> str:
@@ -1505,17 +1594,34 @@ def finish_outside_garage(ctx: LintContext) -> Iterator[Finding]:
     if plan is None or garage is None or not _means_to_park(ctx, plan, garage):
         return
     last = _last_areas(plan, P.FINISH, set())
-    if not last or any(_gap_mm(w.area, garage) == 0 for _, w in last):
+    line = _course_line(ctx)
+    if not last or any(_may_park(blk, w.area, garage, line) for blk, w in last):
         return
     for blk, way in dict.fromkeys(last):
         node = _condition_node(ctx, blk, way)
-        if node is not None:
-            yield Finding(node, f"the run finishes outside the garage: block `{blk.name}` ends in "
-                                f"this area, {_gap_mm(way.area, garage):.0f} mm or more from the "
-                                f"garage of the `{side}` course, and no block after it drives "
-                                "before `finish`; no way to `finish` ends in the garage",
-                          f"add a block that parks before the run finishes, e.g. "
-                          f"{_into_garage(garage)}")
+        if node is None:
+            continue
+        gap = _gap_mm(way.area, garage)
+        where = (f"this area, {gap:.0f} mm or more from the garage of the `{side}` course" if gap
+                 else f"this area, where the `{side}` line it traces runs outside the garage")
+        yield Finding(node, f"the run finishes outside the garage: block `{blk.name}` ends in "
+                            f"{where}, and no block after it drives before `finish`; no way to "
+                            "`finish` ends in the garage",
+                      f"add a block that parks before the run finishes, e.g. {_into_garage(garage)}")
+
+
+def _may_park(blk: P.Block, area: Area, garage: RectArea, line: tuple[str, CourseLine] | None) -> bool:
+    """Whether ending in ``area`` can leave the robot in the garage: the area meets the garage,
+    and, for a forward line trace, the line comes into the garage where it comes near the area
+    (a trace ends on the line, and a course's line runs past its garage, not into it)."""
+    if _gap_mm(area, garage) > 0:
+        return False
+    if line is None or not traces_forward(blk.method):
+        return True
+    inside = stretches(line[1], garage)
+    return any(enter <= g_leave and g_enter <= leave
+               for enter, leave in stretches(line[1], area, LINE_NEAR_MM)
+               for g_enter, g_leave in inside)
 # ---- L027 / L028: an area that a line trace never reaches --------------------------------------
 
 # How near the line an area must come for a line trace to count as reaching it. The robot traces

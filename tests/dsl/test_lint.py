@@ -519,8 +519,8 @@ def test_area_within_is_exact(data):
         assert far > outer.r - 1e-9
 
 
-def _only(code: str, body: str) -> list[tuple[int, int]]:
-    return [(line, col) for c, line, col in findings(body) if c == code]
+def _only(code: str, body: str, facts: MapFacts | None = FACTS) -> list[tuple[int, int]]:
+    return [(line, col) for c, line, col in findings(body, facts) if c == code]
 
 
 def test_l022_speed_from_defaults_or_a_constant_and_the_methods_checked():
@@ -873,18 +873,20 @@ AREAS = ('section main {\n  block "a" trace left { speed %s pd 1 1 target 600 un
 
 
 def test_l030_an_area_measured_from_where_the_block_before_ends():
+    """The straight gap between the areas, which needs no map (with one, the way along the line
+    is measured as well: the next test)."""
     start = "area rect (400 mm, 400 mm) .. (500 mm, 600 mm)\n time 9 s -> abort"
     # 500 mm from the area of `a` to that of `b`: 3.3 s at speed 50, at least 1.7 s before a warning
-    assert _only("L030", AREAS % (50, start, "time 1.6 s -> abort")) == [(8, 5)]
-    assert _only("L030", AREAS % (50, start, "time 1.7 s -> abort")) == []
+    assert _only("L030", AREAS % (50, start, "time 1.6 s -> abort"), None) == [(8, 5)]
+    assert _only("L030", AREAS % (50, start, "time 1.7 s -> abort"), None) == []
     # `a` comes in at speed 90: the robot may cover the gap at that speed
-    assert _only("L030", AREAS % (90, start, "time 1 s -> abort")) == []
+    assert _only("L030", AREAS % (90, start, "time 1 s -> abort"), None) == []
     # `a` may also end on a distance: the robot may be anywhere, no estimate
-    assert _only("L030", AREAS % (50, start + "\n distance 2 m", "time 300 ms -> abort")) == []
+    assert _only("L030", AREAS % (50, start + "\n distance 2 m", "time 300 ms -> abort"), None) == []
     # the first block of the run: nothing says where it starts
     first = 'section main {\n  block "b" trace left { speed 50 pd 1 1 target 600\n' \
             '    until { area rect (1000 mm, 400 mm) .. (1100 mm, 600 mm)\n    time 200 ms -> abort } }\n}'
-    assert _only("L030", first) == []
+    assert _only("L030", first, None) == []
 
 
 def test_l030_says_what_to_write():
@@ -1043,7 +1045,8 @@ SILENT_MUTANTS = [
      ('block "ガレージへ向く" turn to 90 deg {\n    speed 40\n    pd    3.0 0.0',
       'block "ガレージへ向く" turn to 90 deg {\n    speed 40\n    pd    0.0 3.0'),
      'gains: garage."ガレージへ向く": `pd 3.0 0.0` P and D swapped'),
-    ("L021", "out_2010.aek",
+    # the block after it, which starts that much earlier along the line, has too little time: L030
+    (("L021", "L030"), "out_2010.aek",
      ("area rect (2100 mm, 0 mm) .. (2300 mm, 500 mm)",
       "area rect (550 mm, 0 mm) .. (800 mm, 500 mm)"),
      'area-from-previous: left_side."下直線"'),
@@ -1074,13 +1077,36 @@ SILENT_MUTANTS = [
       '      time 30 s -> abort "lost the line on the bottom"',
       '      time 30 s -> abort "lost the line on the bottom"'),
      'drop-condition: bottom."G線～バンプ手前": end condition `area rect (1550 mm, 1250 mm) ..` deleted'),
-    ("L003", "in_2010.aek",
+    # the garage approach then ends far on: the block after it has too little time (L030)
+    (("L003", "L030"), "in_2010.aek",
      ("area rect (4250 mm, 2950 mm)", "area rect (4250 cm, 2950 mm)"),
      'unit: bottom."ガレージ手前まで": `4250 mm` -> `4250 cm`'),
+    ("L030", "out_2010.aek",
+     ('  block "右直線" trace right {\n    speed   60\n    correct D, D2\n    until {\n'
+      '      area rect (4950 mm, 1300 mm) .. (5460 mm, 1450 mm)\n'
+      '      time 10 s -> abort "lost the line on the right side"\n    }\n  }\n', ""),
+     'delete-block: garage."右直線"'),
+    ("L030", "out_2010.aek",
+     ('  block "下直線" trace left {\n    speed   FAST\n    correct C\n    until {\n'
+      '      area rect (2100 mm, 0 mm) .. (2300 mm, 500 mm)\n'
+      '      time 15 s -> abort "lost the line on the bottom"\n    }\n  }\n', ""),
+     'delete-block: left_side."下直線"'),
+    ("L030", "in_2010.aek",
+     ('  block "ガレージ手前まで" trace left {\n    speed   80\n    correct M\n    until {\n'
+      '      area rect (4250 mm, 2950 mm) .. (4300 mm, 3300 mm)\n'
+      '      time 30 s -> abort "lost the line before the garage"\n    }\n  }\n', ""),
+     'delete-block: bottom."ガレージ手前まで"'),
     ("L003", "in_2010.aek",
      ("area rect (4500 mm, 250 mm) .. (4700 mm, 800 mm)",
       "area rect (-4500 mm, 250 mm) .. (4700 mm, 800 mm)"),
      'number-length: bottom."下直線": `4500 mm` -> `-4500 mm` (negated)'),
+    ("L033", "in_2010.aek",
+     ('  block "INガレージイン" navigate to (4000 mm, 2830 mm) {\n    speed 30\n'
+      '    pd    2.0 5.0  # a sharp curve: turn authority is limited at low speed\n    until {\n'
+      '      # just inside the door: the balancing stop rolls on some 70 mm\n'
+      '      area rect (3930 mm, 2820 mm) .. (4070 mm, 2950 mm)\n'
+      '      time 8 s -> abort "missed the garage"\n    }\n  }\n', ""),
+     'delete-block: bottom."INガレージイン"'),
     ("L037", "out_2010.aek", ("const EXIT_HEADING = 250 deg", "const EXIT_HEADING = 500 deg"),
      "number-angle: const EXIT_HEADING: `250 deg` -> `500 deg` (x2)"),
     ("L038", "out_2010.aek", ("speed     40\n    tolerance 3 deg", "speed     40\n    tolerance 3 rad"),
@@ -1104,7 +1130,8 @@ def _mutant(file: str, edit: tuple[str, str]):
 
 
 @pytest.mark.parametrize(("code", "file", "edit", "what"), SILENT_MUTANTS,
-                         ids=[f"{c}-{w.split(':')[0]}" for c, _, _, w in SILENT_MUTANTS])
+                         ids=[f"{'+'.join(c) if isinstance(c, tuple) else c}-{w.split(':')[0]}"
+                              for c, _, _, w in SILENT_MUTANTS])
 def test_the_rule_catches_the_campaigns_silent_mutant_of_its_kind(code, file, edit, what):
     """Each of these edits passed `aek check` and `aek lint` and broke the lap of its dry run
     (benchmarks/mutants.py, seed 1); now its rule, and only its rule, reports it."""
@@ -1117,7 +1144,8 @@ def test_the_rule_catches_the_campaigns_silent_mutant_of_its_kind(code, file, ed
     assert loaded.ok, loaded.diagnostics
     facts, _ = map_facts(loaded.strategy, str(ROOT / "courses" / file))
     assert [d.code for d in lint_loaded(original, facts, robot=ROBOT)] == []
-    assert {d.code for d in lint_loaded(loaded, facts, robot=ROBOT)} == {code}
+    codes = set(code) if isinstance(code, tuple) else {code}
+    assert {d.code for d in lint_loaded(loaded, facts, robot=ROBOT)} == codes
     # the premise: the edit breaks the lap that the original finishes in the garage
     summary = dry_run(loaded, seed=1, disturbance="none").summary
     assert not (summary["result"] == "finished" and summary["in_garage"]), what
@@ -1307,6 +1335,15 @@ CAMPAIGN = [
 ]
 
 
+# a swap moves the other block's area further on too: the guard of the block that now comes first
+# fires before the robot can trace that far (L030, along the line)
+SWAP_ALSO = {
+    "M0027": ("L030", 'time 8 s -> abort "lost the line in the curve before the slope"'),
+    "M0335": ("L030", 'time 10 s -> abort "did not reach the partitions"'),
+    "M0366": ("L030", 'time 8 s -> abort "lost the line before the garage"'),
+}
+
+
 @pytest.mark.parametrize(("mid", "side", "kind", "args", "code", "at"), CAMPAIGN,
                          ids=[str(c[0]) for c in CAMPAIGN])
 def test_l027_l028_catch_the_campaigns_silent_area_mutants(mid, side, kind, args, code, at):
@@ -1322,7 +1359,13 @@ def test_l027_l028_catch_the_campaigns_silent_area_mutants(mid, side, kind, args
     facts, _ = map_facts(loaded.strategy, str(path))
     # the one finding, at the area: nothing else spoke of this mutant before
     codes = code if isinstance(code, tuple) else (code,)
-    assert [(d.code, d.span.line) for d in lint_loaded(loaded, facts)] == [(c, line) for c in codes]
+    expected = [(c, line) for c in codes]
+    if mid in SWAP_ALSO:
+        also, where = SWAP_ALSO[mid]
+        assert mutant.count(where) == 1, where
+        expected = sorted([*expected, (also, mutant[:mutant.index(where)].count("\n") + 1)],
+                          key=lambda f: f[1])
+    assert [(d.code, d.span.line) for d in lint_loaded(loaded, facts)] == expected
 
 
 @pytest.mark.parametrize("code", ["L027", "L028"])
@@ -1362,3 +1405,40 @@ def test_l003_reports_an_area_that_reaches_far_beyond_the_field():
     assert _messages("L003", LIGHT + body % "2900 mm") == []  # over the edge: "past this line"
     assert _messages("L003", LIGHT + body % "-900 mm") == []
     assert len(_messages("L003", LIGHT + body % "-1100 mm")) == 1
+
+
+def test_l030_along_the_line_the_guard_fires_before_the_area_comes():
+    """With the map, the way to a trace's area is measured along the line from the furthest the
+    robot can be when the block starts: here from where `a` ends (x 250, where the line comes
+    within 50 mm of its area, since `a` starts at the line's start) to x 1750, 1500 mm, of which
+    the 270 mm/s it comes in at carry it 180 mm; at speed 30 (90 mm/s) that is about 15 s."""
+    body = ('section main {\n  block "a" trace left { speed 90 pd 1 1\n'
+            '    until { area rect (300 mm, 450 mm) .. (400 mm, 550 mm)\n    time 9 s -> abort } }\n'
+            '  block "b" trace left { speed 30 pd 1 1\n'
+            '    until { area rect (1800 mm, 450 mm) .. (1900 mm, 550 mm)\n    time %s -> abort } }\n'
+            '  block "c" stop { until time 1 s -> finish }\n}')
+    [(line, message, fix)] = _messages("L030", LIGHT + body % "10 s")
+    assert line == 10
+    assert "needs about 15 s for the 1500 mm along the line from where the block starts after " \
+           "`a` ends in its area" in message
+    assert fix is not None and "give the block more time" in fix
+    assert _messages("L030", LIGHT + body % "16 s") == []
+    # where `a` ends is not known when it ends on time: nothing is claimed
+    unknown = body.replace("area rect (300 mm, 450 mm) .. (400 mm, 550 mm)\n    time 9 s -> abort",
+                           "time 2 s")
+    assert _messages("L030", LIGHT + unknown % "10 s") == []
+
+
+def test_l033_a_trace_that_ends_at_the_garage_door_still_finishes_outside():
+    """An area that reaches into the garage is a run that means to park; a line trace ending in it
+    stands on the line, which runs past the garage (y 500 against the garage's 600..800)."""
+    body = (LIGHT + 'section main {\n  block "b" trace left { speed 30 pd 1 1\n'
+            '    until { area rect (1850 mm, 450 mm) .. (1900 mm, 650 mm)\n    time 20 s -> abort } }\n'
+            '%s  block "s" stop { until time 1 s -> finish }\n}')
+    [(line, message, _)] = _messages("L033", body % "")
+    assert line == 6 and "where the `out` line it traces runs outside the garage" in message
+    parks = ('  block "p" navigate to (1875 mm, 700 mm) { speed 30 pd 1 1\n'
+             '    until { area rect (1850 mm, 650 mm) .. (1900 mm, 750 mm)\n    time 9 s -> abort } }\n')
+    assert _messages("L033", body % parks) == []
+    # a navigate (not a trace) into the same area may stand inside the garage: quiet
+    assert _messages("L033", body.replace('trace left', 'navigate to (1875 mm, 620 mm)') % "") == []
