@@ -517,6 +517,67 @@ def correction_contradicts_map(ctx: LintContext) -> Iterator[Finding]:
                     near = inside[len(inside) // 2][k]
                     yield Finding(f, f"{f.key} {want:g} mm contradicts the map: the line is at "
                                      f"{f.key} ≈ {near:.0f} mm in this area")
+    yield from _fires_where_not_meant(ctx)
+
+
+def _fires_where_not_meant(ctx: LintContext) -> Iterator[Finding]:
+    """L012's second look, along the course's line: a correction armed by a forward trace fires
+    where that trace first enters its area. When that place is known (the robot's least and most
+    progress at the block's start lead to the same first entry), the values must hold there: a
+    correction whose area also takes in another part of the line, ahead of the one it was
+    written for, fires there, with the values of the other place."""
+    found = _course_line(ctx)
+    plan = ctx.plan
+    if found is None or plan is None:
+        return
+    side, line = found
+    least = progress_at_start(plan, line, LINE_NEAR_MM)
+    most = progress_most_at_start(plan, line, LINE_NEAR_MM, least)
+    nodes = {item.name: item for item in ctx.strategy.items if isinstance(item, A.Correction)}
+    reported: set[str] = set()
+    for b, blk in _paired(ctx):
+        lo, hi = least.get(blk.index), most.get(blk.index)
+        if lo is None or hi is None or not traces_forward(blk.method):
+            continue
+        for name in blk.corrections:
+            corr = plan.corrections.get(name)
+            if corr is None or name in reported or name not in nodes:
+                continue
+            entries = stretches(line, corr.area)
+            first, last = _first_entry(entries, lo.progress), _first_entry(entries, hi)
+            if first is None or first != last:
+                continue
+            wrong = _contradiction(line, corr, first)
+            if wrong is not None:
+                reported.add(name)
+                x, y = line.point_at(first)
+                yield Finding(_within(nodes[name]), f"correction `{name}` fires where block "
+                                                    f"`{b.name}` first enters its area, at ({x:.0f}, "
+                                                    f"{y:.0f}) on the `{side}` line, where {wrong}")
+
+
+def _first_entry(entries: list[tuple[float, float]], at: float) -> float | None:
+    """Where a robot at progress ``at`` first is inside an area whose stretches are ``entries``."""
+    return next((max(enter, at) for enter, leave in entries if leave >= at), None)
+
+
+def _contradiction(line: CourseLine, corr: P.Correction, at: float) -> str | None:
+    """What of the correction does not hold on the line at progress ``at``, in words; None when
+    it holds (a heading within 15 deg, a coordinate within 30 mm, as L012 allows)."""
+    x, y = line.point_at(at)
+    ahead = line.point_at(at + 20.0)
+    heading = math.degrees(math.atan2(ahead[1] - y, ahead[0] - x)) % 360.0
+    if corr.heading is not None and not corr.heading.relative:
+        if abs((heading - corr.heading.value + 180.0) % 360.0 - 180.0) > 15.0:
+            return f"the line runs at {heading:.0f}°, not its {corr.heading.value:g}°"
+    for key, value, adjust in (("x", x, corr.x), ("y", y, corr.y)):
+        if adjust is not None and not adjust.relative and abs(value - adjust.value) > 30.0:
+            return f"{key} is {value:.0f} mm, not its {adjust.value:g} mm"
+    return None
+
+
+def _within(c: A.Correction) -> A.Node:
+    return next((f for f in c.fields if isinstance(f, A.CorrectionWithin)), c)
 
 
 # ---- L013 / L014: naming --------------------------------------------------------

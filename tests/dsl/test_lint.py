@@ -1107,6 +1107,10 @@ SILENT_MUTANTS = [
       '      area rect (3930 mm, 2820 mm) .. (4070 mm, 2950 mm)\n'
       '      time 8 s -> abort "missed the garage"\n    }\n  }\n', ""),
      'delete-block: bottom."INガレージイン"'),
+    ("L012", "in_2010.aek",
+     ("within rect (4550 mm, 2100 mm) .. (4640 mm, 2950 mm)",
+      "within rect (0 mm, 2100 mm) .. (4640 mm, 2950 mm)"),
+     "number-length: correction Q2: `4550 mm` -> `0 mm` (0)"),
     ("L037", "out_2010.aek", ("const EXIT_HEADING = 250 deg", "const EXIT_HEADING = 500 deg"),
      "number-angle: const EXIT_HEADING: `250 deg` -> `500 deg` (x2)"),
     ("L038", "out_2010.aek", ("speed     40\n    tolerance 3 deg", "speed     40\n    tolerance 3 rad"),
@@ -1442,3 +1446,26 @@ def test_l033_a_trace_that_ends_at_the_garage_door_still_finishes_outside():
     assert _messages("L033", body % parks) == []
     # a navigate (not a trace) into the same area may stand inside the garage: quiet
     assert _messages("L033", body.replace('trace left', 'navigate to (1875 mm, 620 mm)') % "") == []
+
+
+# an L: east along y = 500 to x 1000, then north up x = 1000
+ELL = MapFacts("ell", 2000, 1200,
+               {"out": [(float(x), 500.0, 0.0) for x in range(0, 1001, 20)]
+                + [(1000.0, float(y), 90.0) for y in range(520, 1001, 20)]},
+               courses={"out": CourseLine(((0.0, 0.0, 500.0), (1000.0, 1000.0, 500.0),
+                                           (1500.0, 1000.0, 1000.0)), closed=False)})
+
+
+def test_l012_a_correction_fires_where_the_trace_first_enters_its_area():
+    """The values hold on the north leg, which the area takes in, so the first look is quiet; but
+    the trace that arms it comes along the east leg and enters the area there first."""
+    body = ('correction N { heading 90 deg  x 1000 mm  within rect (%s) }\n'
+            'section main {\n  block "b" trace left { speed 30 pd 1 1 correct N\n'
+            '    until { area rect (950 mm, 950 mm) .. (1050 mm, 1050 mm)\n    time 30 s -> abort } }\n'
+            '  block "s" stop { until time 1 s -> finish }\n}')
+    wide = "900 mm, 400 mm) .. (1100 mm, 1000 mm"
+    [(line, message, _)] = _messages("L012", LIGHT + body % wide, ELL)
+    assert line == 4
+    assert message == ("correction `N` fires where block `b` first enters its area, at (900, 500) "
+                       "on the `out` line, where the line runs at 0°, not its 90°")
+    assert _messages("L012", LIGHT + body % "950 mm, 600 mm) .. (1050 mm, 1000 mm", ELL) == []
