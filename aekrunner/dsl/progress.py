@@ -146,21 +146,30 @@ def _first_ahead(found: list[Stretch], at: float) -> Stretch | None:
 
 
 def _most_after(item: P.Item, way: P.EndCondition | None, most: float | None, least: Bound,
-                near: Near) -> tuple[bool, float | None]:
+                near: Near, grow_mm: float) -> tuple[bool, float | None]:
     """(whether the way happens, the most progress the robot can have after the item ends by
-    it; None: unknown). A forward trace ending on an area stops at the first place where the line
-    comes near it: at most where that is from the most it had, and in any case inside one of the
-    area's stretches at or after the least it had."""
+    it; None: unknown). A forward trace stops, by whichever of its ends, no later than where it
+    first comes to any of its areas (the first of them ends it); from an unknown start, it
+    stops inside a stretch of the area that ends it. The stretches are grown by ``grow_mm`` for
+    the robot's own error; it may stop that much past one's true edge, twice ``grow_mm`` past
+    the grown one."""
     if not isinstance(item, P.Block):
         return True, most
-    if traces_forward(item.method) and isinstance(way, P.AreaEnd):
+    if traces_forward(item.method):
+        known: list[float] = []
+        if most is not None:
+            for c in item.conditions:
+                first = _first_ahead(near(c.area), most) if isinstance(c, P.AreaEnd) else None
+                if first is not None:
+                    known.append(max(first[0] + 2 * grow_mm, most))
+        if not isinstance(way, P.AreaEnd):
+            return True, min(known, default=None)
         found = near(way.area)
-        ahead = _first_ahead(found, most) if most is not None else None
-        if ahead is not None:
-            return True, max(ahead[0], most)  # type: ignore[type-var]  # most is known here
+        if most is not None and _first_ahead(found, most) is not None:
+            return True, min(known)
         start = least.progress if least is not None else None
         leaves = [leave for _, leave in found if start is None or leave >= start]
-        return bool(leaves), max(leaves, default=None)
+        return bool(leaves), min([max(leaves), *known]) if leaves else None
     if isinstance(item.method, P.Stop):
         return True, most
     return True, None  # driven on by time or distance, or off the line: unknown
@@ -185,7 +194,7 @@ def progress_most_at_start(plan: P.Plan, line: CourseLine, grow_mm: float,
             new[plan.start.index] = 0.0
         for i, most in state.items():
             for j, way in ways_on(plan.items[i]):
-                happens, after_most = _most_after(plan.items[i], way, most, least.get(i), near)
+                happens, after_most = _most_after(plan.items[i], way, most, least.get(i), near, grow_mm)
                 if j < 0 or not happens:
                     continue
                 if j in new:

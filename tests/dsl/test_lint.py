@@ -1413,9 +1413,10 @@ def test_l003_reports_an_area_that_reaches_far_beyond_the_field():
 
 def test_l030_along_the_line_the_guard_fires_before_the_area_comes():
     """With the map, the way to a trace's area is measured along the line from the furthest the
-    robot can be when the block starts: here from where `a` ends (x 250, where the line comes
-    within 50 mm of its area, since `a` starts at the line's start) to x 1750, 1500 mm, of which
-    the 270 mm/s it comes in at carry it 180 mm; at speed 30 (90 mm/s) that is about 15 s."""
+    robot can be when the block starts: here from where `a` ends (by x 350: the line comes
+    within 50 mm of its area at x 250, since `a` starts at the line's start, and the robot's own
+    error may take it 100 mm further) to x 1750, 1400 mm, of which the 270 mm/s it comes in at
+    carry it 180 mm; at speed 30 (90 mm/s) that is about 14 s."""
     body = ('section main {\n  block "a" trace left { speed 90 pd 1 1\n'
             '    until { area rect (300 mm, 450 mm) .. (400 mm, 550 mm)\n    time 9 s -> abort } }\n'
             '  block "b" trace left { speed 30 pd 1 1\n'
@@ -1423,7 +1424,7 @@ def test_l030_along_the_line_the_guard_fires_before_the_area_comes():
             '  block "c" stop { until time 1 s -> finish }\n}')
     [(line, message, fix)] = _messages("L030", LIGHT + body % "10 s")
     assert line == 10
-    assert "needs about 15 s for the 1500 mm along the line from where the block starts after " \
+    assert "needs about 14 s for the 1400 mm along the line from where the block starts after " \
            "`a` ends in its area" in message
     assert fix is not None and "give the block more time" in fix
     assert _messages("L030", LIGHT + body % "16 s") == []
