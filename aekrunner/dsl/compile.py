@@ -17,7 +17,7 @@ from . import text
 from .diagnostics import Reporter
 from .kinds import written_args
 from .scope import blocks as scoped_blocks
-from .scope import effective
+from .scope import conditions, effective
 from .symbols import Values
 from .validate import Checked
 
@@ -228,12 +228,11 @@ class Compiler:
         method = _build(PLAN_METHODS[b.method.kind], kw, label=label)
         pwm = fields.get("pwm_offset")
         correct = fields.get("correct")
-        until = fields.get("until")
         conds = tuple(
             PLAN_ENDS[c.kind](branch=self.branch(sec, c.branch) if c.branch is not None else None,
                               text=text.condition(c, with_branch=False), line=c.span.line,
                               **self.args(c))
-            for c in (until.conditions if isinstance(until, A.UntilField) else ()))
+            for c in conditions(b, defaults))
         return P.Block(index=i, section=sec.name, name=b.name, method=method,
                        pwm_offset=self.num(pwm.value, "none") if isinstance(pwm, A.PwmOffsetField)
                        else 0.0,

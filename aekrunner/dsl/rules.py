@@ -28,8 +28,9 @@ from .progress import (
     traces_forward,
 )
 from .scope import blocks as scoped_blocks
+from .scope import conditions as scoped_conditions
 from .scope import effective as scoped_effective
-from .scope import scoped
+from .scope import scoped, shared_guards
 from .suggest import fold
 from .symbols import Pt, RectArea, Values
 from .validate import GAINS_FIT_MM, Checked
@@ -75,6 +76,7 @@ class LintContext:
     map: MapFacts | None
     values: Values
     robot: RobotFacts | None = None
+    _defaults: dict[int, dict[str, A.Node]] = field(default_factory=dict, repr=False)
 
     @property
     def strategy(self) -> A.Strategy:
@@ -88,10 +90,12 @@ class LintContext:
                         yield item, sub
 
     def until(self, b: A.Block) -> tuple[A.Condition, ...]:
-        for f in b.fields:
-            if isinstance(f, A.UntilField):
-                return f.conditions
-        return ()
+        """The block's end conditions as the plan has them: its own, then its shared guard's."""
+        defaults = self._defaults.get(id(b))
+        if defaults is None:
+            self._defaults.update({id(blk): d for _, blk, d in scoped_blocks(self.strategy)})
+            defaults = self._defaults.get(id(b), {})
+        return scoped_conditions(b, defaults)
 
     def field(self, b: A.Block, kind: str):
         return next((f for f in b.fields if f.kind == kind), None)
@@ -1028,6 +1032,7 @@ def defaults_unused(ctx: LintContext) -> Iterator[Finding]:
     used: set[int] = set()
     for _, b, defaults in scoped_blocks(ctx.strategy):
         used |= {id(f) for f in scoped_effective(b, defaults).values()}
+        used |= {id(f) for f in shared_guards(defaults)}  # guards add up: every block takes them
     for sec, item, _ in scoped(ctx.strategy):
         if not isinstance(item, A.Defaults) or any(id(f) in used for f in item.fields):
             continue

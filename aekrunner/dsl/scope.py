@@ -5,6 +5,12 @@ each used to work the rule out for itself. A ``defaults`` statement applies to e
 its scope: at the top level, to every block of every later section; in a section, to its later
 blocks. A block's own field wins over a default, a section's default over a top-level one, and a
 default applies to a block only when the block's method takes that field.
+
+An ``until`` in ``defaults`` is a shared guard, and guards add up rather than replace: a block's
+conditions are its own, then its section's shared guard's, then the strategy's (``conditions``),
+tested in that order, so the block's own win a tie. A ``time`` or ``distance`` that branches away
+(a guard: to ``abort``, a section, a block) replaces a shared one of the same kind further out: a
+block, or a section, that needs longer says so. Every other shared condition always applies.
 """
 
 from __future__ import annotations
@@ -14,7 +20,11 @@ from collections.abc import Iterator
 from . import ast as A
 from .kinds import METHODS, method_syntax
 
-DEFAULTABLE = frozenset({"speed", "gains", "target", "pwm_offset", "tolerance", "range"})
+DEFAULTABLE = frozenset({"speed", "gains", "target", "pwm_offset", "tolerance", "range", "until"})
+REPLACED_BY_OWN = frozenset({"time", "distance"})
+"""The kinds of guard that a nearer one replaces in a shared guard further out."""
+OUTER_GUARD = "until.strategy"
+"""The key, among the defaults in force, of the strategy's shared guard under a section's own."""
 REPEATABLE = frozenset({"detect"})
 METHOD_FIELDS: dict[str, frozenset[str]] = {k: frozenset(method_syntax(k).fields) for k in METHODS}
 
@@ -29,15 +39,18 @@ def scoped(strategy: A.Strategy) -> Iterator[tuple[A.Section | None, A.Node, dic
             for sub in item.items:
                 yield item, sub, dict(local)
                 if isinstance(sub, A.Defaults):
-                    _take(local, sub)
+                    _take(local, sub, section=True)
         else:
             yield None, item, dict(top)
             if isinstance(item, A.Defaults):
                 _take(top, item)
 
 
-def _take(into: dict[str, A.Node], d: A.Defaults) -> None:
-    into.update({f.kind: f for f in d.fields if f.kind in DEFAULTABLE})
+def _take(into: dict[str, A.Node], d: A.Defaults, section: bool = False) -> None:
+    fields: dict[str, A.Node] = {f.kind: f for f in d.fields if f.kind in DEFAULTABLE}
+    if section and "until" in fields and "until" in into and OUTER_GUARD not in into:
+        into[OUTER_GUARD] = into["until"]  # the strategy's guard holds on under the section's
+    into.update(fields)
 
 
 def blocks(strategy: A.Strategy) -> Iterator[tuple[A.Section, A.Block, dict[str, A.Node]]]:
@@ -53,6 +66,27 @@ def effective(block: A.Block, defaults: dict[str, A.Node]) -> dict[str, A.Node]:
     out = {k: f for k, f in defaults.items() if k in allowed}
     out.update({f.kind: f for f in block.fields if f.kind not in REPEATABLE})
     return out
+
+
+def shared_guards(defaults: dict[str, A.Node]) -> tuple[A.UntilField, ...]:
+    """The shared guards in force, nearest first: the section's, then the strategy's."""
+    return tuple(f for f in (defaults.get("until"), defaults.get(OUTER_GUARD))
+                 if isinstance(f, A.UntilField))
+
+
+def _is_guard(c: A.Condition) -> bool:
+    return c.kind in REPLACED_BY_OWN and c.branch is not None and not isinstance(c.branch, A.NextTarget)
+
+
+def conditions(block: A.Block, defaults: dict[str, A.Node]) -> tuple[A.Condition, ...]:
+    """The block's end conditions in the order they are tested: its own, then the shared guards'
+    (nearest first), less a shared `time` or `distance` where a nearer guard of that kind is."""
+    out: list[A.Condition] = list(next(
+        (f.conditions for f in block.fields if isinstance(f, A.UntilField)), ()))
+    for guard in shared_guards(defaults):
+        guarded = {c.kind for c in out if _is_guard(c)}
+        out += [c for c in guard.conditions if c.kind not in guarded or not _is_guard(c)]
+    return tuple(out)
 
 
 def later_defaults(strategy: A.Strategy) -> dict[int, dict[str, A.Defaults]]:

@@ -133,7 +133,7 @@ class Validator:
             if sec is None:
                 CHECK_ITEM[item.kind](self, item)
             elif isinstance(item, A.Defaults):
-                self.check_defaults(item)
+                self.check_defaults(item, sec)
             elif isinstance(item, A.Block):
                 self.check_block(sec, item, defaults)
             elif isinstance(item, A.Decision):
@@ -310,13 +310,35 @@ class Validator:
             self.rep.fail("E504", c, f"correction point `{c.name}` sets nothing: "
                           "give `heading`, `x` or `y`")
 
-    def check_defaults(self, d: A.Defaults) -> None:
+    def check_defaults(self, d: A.Defaults, sec: A.Section | None = None) -> None:
         for f in d.fields:
             if f.kind not in DEFAULTABLE:
                 self.rep.fail("E503", f, f"{field_name(f)} cannot be a default",
-                              help="defaults take speed, pd/pid, target, pwm_offset, tolerance and range")
+                              help="defaults take speed, pd/pid, target, pwm_offset, tolerance, "
+                                   "range and until")
                 continue
-            FIELD_CHECKS[f.kind](self, f, None)
+            if isinstance(f, A.UntilField) and sec is None:
+                self.check_shared_guard(f)
+                continue
+            FIELD_CHECKS[f.kind](self, f, sec)
+
+    def check_shared_guard(self, f: A.UntilField) -> None:
+        """A top-level `until`: its branches are taken from blocks of every later section, so they
+        must name a place the same from each: `abort`, `finish`, a section, a block with its
+        section."""
+        for c in f.conditions:
+            check_args(self, c)
+            t = c.branch
+            if isinstance(t, A.NextTarget) or (isinstance(t, A.BlockTarget) and t.section is None):
+                what = "`-> next`" if isinstance(t, A.NextTarget) else f"block `{t.name}`"
+                self.rep.fail("E503", t, f"a top-level `defaults` cannot branch to {what}: its "
+                              "conditions end blocks of every later section, and from each it "
+                              "would mean another place",
+                              help="branch to `abort`, `finish` or a section, or name the block "
+                                   "with its section (`-> sec.\"block\"`), or put the `until` in "
+                                   "a section's `defaults`")
+                continue
+            self.check_target(None, t)  # type: ignore[arg-type]  # no section is needed here
 
     def check_block(self, sec: A.Section, b: A.Block, defaults: dict[str, A.Node]) -> None:
         method = b.method.kind
