@@ -50,10 +50,6 @@ class FastParser:
         self._lexer = OneRegexLexer(conf.terminals, conf.ignore, {"COMMENT": on_comment},
                                     module.Token, conf.g_regex_flags)
 
-    @property
-    def tree_class(self) -> type:
-        return self._module.Tree
-
     def lex(self, text: str):
         """The tokens of ``text`` (comments go to the callback)."""
         return self._lexer.lex(text)
@@ -99,7 +95,7 @@ def _module(grammar: str, build: Callable[[], Any]) -> ModuleType:
             module = _import(name, path)
             if getattr(module, "AEK_KEY", None) == key:  # the whole key: no collision can fool it
                 return module
-        except Exception:
+        except Exception:  # a damaged or foreign file (any error its code raises): made again
             pass
         sys.modules.pop(name, None)
     source = _generate(key, build)
@@ -137,23 +133,27 @@ def _generate(key: str, build: Callable[[], Any]) -> str:
 
 def _write(path: Path, source: str) -> None:
     """The source and its bytecode, each written whole or not at all (processes may race)."""
-    import py_compile
-
     from ..fsutil import atomic_write
 
     atomic_write(path, source)
-    # the bytecode, always: PYTHONDONTWRITEBYTECODE would otherwise make every start compile it
-    py_compile.compile(str(path), doraise=True)
+    _compile(path)  # always: an older file's bytecode may be there, stale
+
+
+def _compile(path: Path) -> None:
+    """The module's bytecode, written even under PYTHONDONTWRITEBYTECODE, which would otherwise
+    make every start compile the module again; without it, the module is imported from its
+    source, which is slower but the same."""
+    import py_compile
+
+    try:
+        py_compile.compile(str(path), doraise=True)
+    except (OSError, py_compile.PyCompileError):
+        pass
 
 
 def _import(name: str, path: Path) -> ModuleType:
     if not os.path.exists(importlib.util.cache_from_source(str(path))):  # removed, or never made
-        import py_compile
-
-        try:
-            py_compile.compile(str(path), doraise=True)
-        except (OSError, py_compile.PyCompileError):
-            pass  # imported from the source then, which is slower but the same
+        _compile(path)
     spec = importlib.util.spec_from_file_location(name, path)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
