@@ -1952,3 +1952,36 @@ def tolerance_too_wide(ctx: LintContext) -> Iterator[Finding]:
                                                f"`{b.name}` as soon as the heading is within "
                                                f"{deg:.3g} deg of its goal, so it may hardly "
                                                f"turn{hint}")
+
+
+# ---- L039: a colour that already holds when the block starts ----------------------------------
+
+
+@rule("L039", "color-already-holds", "a `color` end condition that already holds when its block "
+      "starts, because the block before it ended on that same colour",
+      "end this block on another colour (`color white` to have crossed the line), or let the "
+      "block before it go on here only when it did not find the colour (docs/rules/L039.md)")
+def color_already_holds(ctx: LintContext) -> Iterator[Finding]:
+    plan = ctx.plan
+    if plan is None:
+        return
+    blocks = [it for it in plan.items if isinstance(it, P.Block)]
+    for b, dst in _paired(ctx):
+        for c, pc in zip(ctx.until(b), dst.conditions):
+            if not (isinstance(c, A.ColorCond) and isinstance(pc, P.ColorEnd)):
+                continue
+            for src in blocks:
+                ways = _ways_into(src, dst.index) if src.index != dst.index else []
+                usual = [w for w in ways if isinstance(w, P.ColorEnd)]
+                if not usual or any(w is None or (not isinstance(w, P.ColorEnd)
+                                                  and w.kind not in FALLBACK_ENDS) for w in ways):
+                    continue
+                if all(w.color == pc.color for w in usual):
+                    others = [w.text for w in ways if w is not None and not isinstance(w, P.ColorEnd)]
+                    also = f", with {' and '.join(f'`{o}`' for o in others)} only as its fallback" \
+                        if others else ""
+                    yield Finding(c, f"block `{b.name}` starts on {pc.color}: block `{src.name}` "
+                                     f"goes on into it on `{usual[0].text}`{also}, so "
+                                     f"`{T.condition(c, with_branch=False)}` holds from the first "
+                                     f"tick and `{b.name}` ends at once")
+                    break

@@ -251,6 +251,16 @@ CASES = [
      4, 39,
      'section main {\n  block "b" turn to 90 deg { speed 30 tolerance 45 deg }\n'
      '  block "c" stop { until time 1 s -> finish }\n}'),
+    ("L039",
+     LIGHT + 'section main {\n  block "a" straight { speed 30 until { color black\n'
+             '    distance 300 mm } }\n'
+             '  block "b" straight { speed -30 until { color black\n    distance 600 mm -> abort } }\n'
+             '  block "c" stop { until time 1 s -> finish }\n}',
+     7, 42,
+     LIGHT + 'section main {\n  block "a" straight { speed 30 until { color black -> "c"\n'
+             '    distance 300 mm } }\n'
+             '  block "b" straight { speed -30 until { color black\n    distance 600 mm -> abort } }\n'
+             '  block "c" stop { until time 1 s -> finish }\n}'),
     ("L034",
      "profile sim {\n  wheel_radius 40 mm\n  k_f -0.870303 -31.9978 -1.1566 0\n}\n" + STOP,
      5, 3,
@@ -1111,6 +1121,9 @@ SILENT_MUTANTS = [
      ("within rect (4550 mm, 2100 mm) .. (4640 mm, 2950 mm)",
       "within rect (0 mm, 2100 mm) .. (4640 mm, 2950 mm)"),
      "number-length: correction Q2: `4550 mm` -> `0 mm` (0)"),
+    ("L039", "out_2010.aek",
+     ("      color black for 2 -> garage\n      # 10-360 mm", "      color black for 2\n      # 10-360 mm"),
+     'drop-branch: stairs."階段後ライン探索": `color black for 2 -> garage` lost its branch'),
     ("L037", "out_2010.aek", ("const EXIT_HEADING = 250 deg", "const EXIT_HEADING = 500 deg"),
      "number-angle: const EXIT_HEADING: `250 deg` -> `500 deg` (x2)"),
     ("L038", "out_2010.aek", ("speed     40\n    tolerance 3 deg", "speed     40\n    tolerance 3 rad"),
