@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
+from typing import TypeVar
 
 from .. import plan as P
 from ..field import Area, area_within
@@ -877,17 +878,29 @@ def _paired(ctx: LintContext) -> Iterator[tuple[A.Block, P.Block]]:
 # the ends a block is given in case it misses its area: they say nothing of where the robot is
 FALLBACK_ENDS = frozenset({"distance", "time"})
 
+EndT = TypeVar("EndT", bound=P.EndCondition)
 
-def _usual_areas(ways: list[P.EndCondition | None]) -> list[P.AreaEnd]:
-    """The `area` ends by which a block usually goes on, out of its ways into the next one: all of
-    them when each is an `area`, and also when the others are only `distance` or `time` fallbacks
-    (an odometer figure for the same place, a time guard). None when another way may be the usual
-    one: the method reaching its goal, a `color`, a `step`..."""
-    areas = [w for w in ways if isinstance(w, P.AreaEnd)]
-    if any(w is None or (not isinstance(w, P.AreaEnd) and w.kind not in FALLBACK_ENDS)
-           for w in ways):
+
+def _usual(ways: list[P.EndCondition | None], kind: type[EndT]) -> list[EndT]:
+    """The ends of one kind (`area`, `color`) by which a block usually goes on, out of its ways
+    into the next one: all of them when each is of that kind, and also when the others are only
+    `distance` or `time` fallbacks (an odometer figure for the same place, a time guard). None
+    when another way may be the usual one: the method reaching its goal, another kind of end."""
+    if any(w is None or (not isinstance(w, kind) and w.kind not in FALLBACK_ENDS) for w in ways):
         return []
-    return areas
+    return [w for w in ways if isinstance(w, kind)]
+
+
+def _leading_in(plan: P.Plan, dst: P.Block, kind: type[EndT]) -> Iterator[
+        tuple[P.Block, list[P.EndCondition | None], list[EndT]]]:
+    """Each other block that goes on into ``dst``, with its ways in and the usual ones of ``kind``
+    (none: skipped)."""
+    for src in plan.items:
+        if isinstance(src, P.Block) and src.index != dst.index:
+            ways = _ways_into(src, dst.index)
+            usual = _usual(ways, kind)
+            if usual:
+                yield src, ways, usual
 
 
 def _already_inside(b: A.Block, src: P.Block, ways: list[P.EndCondition | None]) -> str:
@@ -908,23 +921,26 @@ def _already_inside(b: A.Block, src: P.Block, ways: list[P.EndCondition | None])
       "give this block an area that it reaches only later, or drive out of the area first "
       "(a block that ends on a `distance`)")
 def area_already_inside(ctx: LintContext) -> Iterator[Finding]:
-    plan = ctx.plan
-    if plan is None:
-        return
-    blocks = [it for it in plan.items if isinstance(it, P.Block)]
+    for b, dst, c, _ in _conditions_of(ctx, A.AreaCond):
+        area = ctx.values.area(c.area)
+        if area is None or ctx.plan is None:
+            continue
+        # the blocks whose usual way into this one leaves the robot in this area
+        for src, ways, usual in _leading_in(ctx.plan, dst, P.AreaEnd):
+            if all(area_within(w.area, area) for w in usual):
+                yield Finding(c, _already_inside(b, src, ways))
+
+
+CondT = TypeVar("CondT", bound=A.Node)
+
+
+def _conditions_of(ctx: LintContext, kind: type[CondT]) -> Iterator[
+        tuple[A.Block, P.Block, CondT, P.EndCondition]]:
+    """Each end condition of one kind, with its block and what the plan made of both."""
     for b, dst in _paired(ctx):
-        for c in ctx.until(b):
-            if not isinstance(c, A.AreaCond):
-                continue
-            area = ctx.values.area(c.area)
-            if area is None:
-                continue
-            # the blocks whose usual way into this one leaves the robot in this area
-            for src in blocks:
-                ways = _ways_into(src, dst.index) if src.index != dst.index else []
-                usual = _usual_areas(ways)
-                if usual and all(area_within(w.area, area) for w in usual):
-                    yield Finding(c, _already_inside(b, src, ways))
+        for c, pc in zip(ctx.until(b), dst.conditions):
+            if isinstance(c, kind):
+                yield b, dst, c, pc
 
 
 # ---- L022: a trace or navigate block driven backwards --------------------------------
@@ -1962,26 +1978,18 @@ def tolerance_too_wide(ctx: LintContext) -> Iterator[Finding]:
       "end this block on another colour (`color white` to have crossed the line), or let the "
       "block before it go on here only when it did not find the colour (docs/rules/L039.md)")
 def color_already_holds(ctx: LintContext) -> Iterator[Finding]:
-    plan = ctx.plan
-    if plan is None:
-        return
-    blocks = [it for it in plan.items if isinstance(it, P.Block)]
-    for b, dst in _paired(ctx):
-        for c, pc in zip(ctx.until(b), dst.conditions):
-            if not (isinstance(c, A.ColorCond) and isinstance(pc, P.ColorEnd)):
-                continue
-            for src in blocks:
-                ways = _ways_into(src, dst.index) if src.index != dst.index else []
-                usual = [w for w in ways if isinstance(w, P.ColorEnd)]
-                if not usual or any(w is None or (not isinstance(w, P.ColorEnd)
-                                                  and w.kind not in FALLBACK_ENDS) for w in ways):
-                    continue
-                if all(w.color == pc.color for w in usual):
-                    others = [w.text for w in ways if w is not None and not isinstance(w, P.ColorEnd)]
-                    also = f", with {' and '.join(f'`{o}`' for o in others)} only as its fallback" \
-                        if others else ""
-                    yield Finding(c, f"block `{b.name}` starts on {pc.color}: block `{src.name}` "
-                                     f"goes on into it on `{usual[0].text}`{also}, so "
-                                     f"`{T.condition(c, with_branch=False)}` holds from the first "
-                                     f"tick and `{b.name}` ends at once")
-                    break
+    for b, dst, c, pc in _conditions_of(ctx, A.ColorCond):
+        if ctx.plan is None or not isinstance(pc, P.ColorEnd):
+            continue
+        same = ((src, ways, usual) for src, ways, usual in _leading_in(ctx.plan, dst, P.ColorEnd)
+                if all(w.color == pc.color for w in usual))
+        found = next(same, None)
+        if found is None:
+            continue
+        src, ways, usual = found
+        others = [w.text for w in ways if w is not None and not isinstance(w, P.ColorEnd)]
+        also = f", with {' and '.join(f'`{o}`' for o in others)} only as its fallback" if others \
+            else ""
+        yield Finding(c, f"block `{b.name}` starts on {pc.color}: block `{src.name}` goes on into "
+                         f"it on `{usual[0].text}`{also}, so `{T.condition(c, with_branch=False)}` "
+                         f"holds from the first tick and `{b.name}` ends at once")
