@@ -31,7 +31,7 @@ from .progress import (
 from .scope import blocks as scoped_blocks
 from .scope import conditions as scoped_conditions
 from .scope import effective as scoped_effective
-from .scope import scoped, shared_guards
+from .scope import is_guard, scoped, shared_guards
 from .suggest import fold
 from .symbols import Pt, RectArea, Values
 from .validate import GAINS_FIT_MM, Checked
@@ -78,6 +78,7 @@ class LintContext:
     values: Values
     robot: RobotFacts | None = None
     _defaults: dict[int, dict[str, A.Node]] = field(default_factory=dict, repr=False)
+    _bounds: tuple[LineBounds | None] | None = field(default=None, repr=False)  # once worked out
 
     @property
     def strategy(self) -> A.Strategy:
@@ -100,6 +101,30 @@ class LintContext:
 
     def field(self, b: A.Block, kind: str):
         return next((f for f in b.fields if f.kind == kind), None)
+
+    def line_bounds(self) -> LineBounds | None:
+        """The course's line and, for each item, the least and the most progress along it when
+        the item starts (dsl/progress.py): worked out once, for the rules that need them."""
+        if self._bounds is None:
+            self._bounds = (_line_bounds(self),)
+        return self._bounds[0]
+
+
+@dataclass(frozen=True)
+class LineBounds:
+    side: str
+    line: CourseLine
+    least: dict[int, Bound]
+    most: dict[int, float | None]
+
+
+def _line_bounds(ctx: LintContext) -> LineBounds | None:
+    found, plan = _course_line(ctx), ctx.plan
+    if found is None or plan is None:
+        return None
+    side, line = found
+    least = progress_at_start(plan, line, LINE_NEAR_MM)
+    return LineBounds(side, line, least, progress_most_at_start(plan, line, LINE_NEAR_MM, least))
 
 
 @dataclass(frozen=True)
@@ -531,13 +556,10 @@ def _fires_where_not_meant(ctx: LintContext) -> Iterator[Finding]:
     progress at the block's start lead to the same first entry), the values must hold there: a
     correction whose area also takes in another part of the line, ahead of the one it was
     written for, fires there, with the values of the other place."""
-    found = _course_line(ctx)
-    plan = ctx.plan
-    if found is None or plan is None:
+    bounds, plan = ctx.line_bounds(), ctx.plan
+    if bounds is None or plan is None:
         return
-    side, line = found
-    least = progress_at_start(plan, line, LINE_NEAR_MM)
-    most = progress_most_at_start(plan, line, LINE_NEAR_MM, least)
+    side, line, least, most = bounds.side, bounds.line, bounds.least, bounds.most
     nodes = {item.name: item for item in ctx.strategy.items if isinstance(item, A.Correction)}
     reported: set[str] = set()
     for b, blk in _paired(ctx):
@@ -1393,7 +1415,10 @@ def time_too_short(ctx: LintContext) -> Iterator[Finding]:
                 continue
             short = next((n for n in needs if pt.time_ms / 1000.0 < TIME_MARGIN * n.seconds
                           and not _time_is_the_goal(t, n.cond)), None)
-            late = next((n for n in ahead if pt.time_ms / 1000.0 < n.seconds and _is_guard(t)
+            # a guard only (it branches away): a time that goes on to the next block as the area
+            # does only starts that block a little early, which the close estimate along the
+            # line is not sure enough to call a mistake
+            late = next((n for n in ahead if pt.time_ms / 1000.0 < n.seconds and is_guard(t)
                          and not _time_is_the_goal(t, n.cond)), None)
             if short is not None:
                 yield _too_short(b, t, pt, short, speed, mm_s)
@@ -1419,15 +1444,13 @@ class _AlongLine:
 
     @classmethod
     def of(cls, ctx: LintContext) -> _AlongLine | None:
-        found = _course_line(ctx)
-        if found is None or ctx.plan is None:
+        bounds = ctx.line_bounds()
+        if bounds is None or ctx.plan is None:
             return None
-        line = found[1]
-        least = progress_at_start(ctx.plan, line, LINE_NEAR_MM)
         prof = ctx.plan.profiles.get(ctx.plan.default_profile)
         a_r = prof.a_r if prof is not None and prof.a_r is not None else SPEED_FILTER_A_R
-        return cls(line, least, progress_most_at_start(ctx.plan, line, LINE_NEAR_MM, least),
-                   _mm_per_s_per_speed(ctx), DRIVE_TICK_MS / 1000.0 / (1.0 - a_r))
+        return cls(bounds.line, bounds.least, bounds.most, _mm_per_s_per_speed(ctx),
+                   DRIVE_TICK_MS / 1000.0 / (1.0 - a_r))
 
     def needs(self, ctx: LintContext, b: A.Block, blk: P.Block, entry: float) -> list[Need]:
         """For a forward trace, its areas with the least time each needs along the line."""
@@ -1451,13 +1474,6 @@ class _AlongLine:
             out.append(Need(c, end, f"the {way:.0f} mm along the line from where the block "
                                     f"starts{after} to this area", (way - carried) / v))
         return out
-
-
-def _is_guard(t: A.TimeCond) -> bool:
-    """A time that branches away (to `abort`, a recovery): firing early goes somewhere else. A
-    time that goes on to the next block as the area does only starts that block a little early,
-    which the close estimate along the line is not sure enough to call a mistake."""
-    return t.branch is not None and not isinstance(t.branch, A.NextTarget)
 
 
 SPEED_FILTER_A_R = 0.996
@@ -1490,8 +1506,7 @@ time to do anything: whatever else it waits for, the robot has not moved to it."
 def _stops_a_standing_robot(t: A.TimeCond, pt: P.TimeEnd, mm_s: float) -> bool:
     """A `time` guard (it branches: to `abort`, a recovery section) so short that even at the
     block's speed the robot has not crossed the line's width when it fires."""
-    return t.branch is not None and not isinstance(t.branch, A.NextTarget) \
-        and pt.time_ms / 1000.0 * mm_s < GUARD_LEAST_MM
+    return is_guard(t) and pt.time_ms / 1000.0 * mm_s < GUARD_LEAST_MM
 
 
 def _guard_too_short(b: A.Block, t: A.TimeCond, pt: P.TimeEnd, speed: float,
@@ -1799,11 +1814,10 @@ def _behind_finding(ctx: LintContext, b: A.Block, c: A.AreaCond, area: P.Area, s
       "along the line", "give the block an area further on along the line, or put the blocks in "
       "the order the line passes their areas (docs/rules/L028.md)", needs_map=True)
 def area_behind(ctx: LintContext) -> Iterator[Finding]:
-    found = _course_line(ctx)
-    if found is None or ctx.plan is None:
+    found = ctx.line_bounds()
+    if found is None:
         return
-    side, line = found
-    bounds = progress_at_start(ctx.plan, line, LINE_NEAR_MM)
+    side, line, bounds = found.side, found.line, found.least
     blocks = _plan_blocks(ctx)
     for sec, b in ctx.blocks():
         dst = blocks.get((sec.name, b.name, b.span.line))

@@ -74,8 +74,10 @@ def shared_guards(defaults: dict[str, A.Node]) -> tuple[A.UntilField, ...]:
                  if isinstance(f, A.UntilField))
 
 
-def _is_guard(c: A.Condition) -> bool:
-    return c.kind in REPLACED_BY_OWN and c.branch is not None and not isinstance(c.branch, A.NextTarget)
+def is_guard(c: A.Condition) -> bool:
+    """A condition that branches away (to `abort`, `finish`, a section, a block): not one that
+    goes on to the next block."""
+    return c.branch is not None and not isinstance(c.branch, A.NextTarget)
 
 
 def conditions(block: A.Block, defaults: dict[str, A.Node]) -> tuple[A.Condition, ...]:
@@ -84,8 +86,8 @@ def conditions(block: A.Block, defaults: dict[str, A.Node]) -> tuple[A.Condition
     out: list[A.Condition] = list(next(
         (f.conditions for f in block.fields if isinstance(f, A.UntilField)), ()))
     for guard in shared_guards(defaults):
-        guarded = {c.kind for c in out if _is_guard(c)}
-        out += [c for c in guard.conditions if c.kind not in guarded or not _is_guard(c)]
+        guarded = {c.kind for c in out if c.kind in REPLACED_BY_OWN and is_guard(c)}
+        out += [c for c in guard.conditions if c.kind not in guarded or not is_guard(c)]
     return tuple(out)
 
 
