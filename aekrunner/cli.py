@@ -57,7 +57,10 @@ def _first_imports():
 
 def _report(args: argparse.Namespace, diags: list, sources: dict, files: int) -> None:
     """Diagnostics in the chosen format: text on stderr, json or github annotations on stdout."""
+    from .dsl.diagnostics import distinct
     from .dsl.render import render_github, render_json, render_text, summary_line
+
+    diags = distinct(diags)
 
     if args.format == "json":
         print(render_json(diags, sources))
@@ -82,7 +85,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         fast_parser()
 
     loaded = [load(p) for p in args.files]
-    sources = {item.path: item.text for item in loaded if item.text is not None}
+    sources = {path: text for item in loaded for path, text in item.sources.items()}
     unreadable = any(item.unreadable for item in loaded)
     for item in loaded:
         unreadable |= _add_map_errors(item, sources, light=True)[1]
@@ -121,8 +124,7 @@ def cmd_lint(args: argparse.Namespace) -> int:
     for path in args.files:
         item = load(path)
         unreadable |= item.unreadable
-        if item.text is not None:
-            sources[item.path] = item.text
+        sources.update(item.sources)
         try:
             config = find_config(Path(path)) if path != "-" else LintConfig()
             if args.select or args.ignore:
@@ -143,7 +145,7 @@ def cmd_lint(args: argparse.Namespace) -> int:
             unreadable |= map_unreadable
             if cmap is not None:
                 facts = facts_of(cmap)
-            elif item.strategy.course is None:
+            elif item.strategy.course is None and not item.library:
                 to_stderr(f"aek lint: {item.path}: no `course` line names a map; map rules skipped")
         diags += lint_loaded(item, facts, config, robot)
     _report(args, diags, sources, len(args.files))
@@ -175,7 +177,7 @@ def cmd_fmt(args: argparse.Namespace) -> int:
             status = _worst(status, EXIT_USAGE)
             continue
         if item.strategy is None:  # does not parse: show why and leave the file alone
-            sys.stderr.write(render_text(item.diagnostics, {item.path: item.text or ""},
+            sys.stderr.write(render_text(item.diagnostics, item.sources,
                                          color=_color(sys.stderr, args.color)) + "\n")
             to_stderr(f"aek fmt: {item.path} not formatted: it does not parse")
             status = _worst(status, EXIT_FINDINGS)
@@ -267,7 +269,7 @@ def cmd_ast(args: argparse.Namespace) -> int:
 
     item = load(args.file)
     if item.strategy is None or any(d.is_error for d in item.diagnostics if d.code.startswith("E1")):
-        sys.stderr.write(render_text(item.diagnostics, {item.path: item.text or ""}) + "\n")
+        sys.stderr.write(render_text(item.diagnostics, item.sources) + "\n")
         return EXIT_USAGE if item.unreadable else EXIT_FINDINGS
     # model_validate builds the schemas once; round-trip through them so the output is canonical.
     print(item.strategy.model_dump_json(indent=None if args.compact else 2))

@@ -65,7 +65,7 @@ def refuse(item, args, message: str) -> None:
     """Prints the errors of a strategy that cannot run, as `aek check` would, then ``message``."""
     from .dsl.render import render_text
 
-    sys.stderr.write(render_text(item.diagnostics, {item.path: item.text or ""},
+    sys.stderr.write(render_text(item.diagnostics, item.sources,
                                  color=color(sys.stderr, getattr(args, "color", "auto"))) + "\n")
     to_stderr(message)
 
@@ -81,6 +81,10 @@ def load_runnable(path: str, args, command: str):
             refuse(item, args, f"aek {command}: cannot read {item.path}")
             return None, EXIT_USAGE
         refuse(item, args, f"aek {command}: {item.path} has errors; fix them first (`aek check`)")
+        return None, EXIT_FINDINGS
+    if item.library:
+        to_stderr(f"aek {command}: {item.path} is a library: it holds definitions for strategies "
+                  f"to import and has no sections; give a strategy that imports it")
         return None, EXIT_FINDINGS
     return item, None
 

@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from aekrunner.dsl.fmt import format_strategy
-from aekrunner.dsl.load import load
+from aekrunner.dsl.load import load as _load
 
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 FENCE = re.compile(r"^```(aek|aek-error|aek-lint)\n(.*?)^```", re.M | re.S)
@@ -29,10 +29,18 @@ def examples(kind: str) -> list[tuple[str, str]]:
 GOOD = examples("aek")
 BAD = examples("aek-error")
 LINT = examples("aek-lint")
+# an example whose first line is `# file: NAME.aek` is a file that other examples import
+NAMED = {m.group(1): source for _, source in GOOD
+         if (m := re.match(r"# file: (\S+\.aek)\n", source))}
+
+
+def load(where: str, source: str):
+    return _load(where, source, NAMED)
 
 
 def test_docs_have_examples():
     assert len(GOOD) >= 30 and len(BAD) >= 25
+    assert "robot_2010.aek" in NAMED  # the library that language.md's import examples take in
 
 
 @pytest.mark.parametrize(("where", "source"), GOOD, ids=[w for w, _ in GOOD])

@@ -581,6 +581,13 @@ class Correction(Node):
     fields: tuple[CorrectionField | CorrectionWithin, ...]
 
 
+class Import(Node):
+    """``import "file.aek"``: the definitions of a library, by its path relative to this file."""
+
+    kind: Literal["import"] = "import"
+    path: str
+
+
 class CourseRef(Node):
     """The map (built-in name or path) and which of its courses the strategy runs."""
 
@@ -591,7 +598,7 @@ class CourseRef(Node):
 
 
 Item = Annotated[
-    Const | Profile | Light | Correction | Defaults | Section, Field(discriminator="kind")
+    Import | Const | Profile | Light | Correction | Defaults | Section, Field(discriminator="kind")
 ]
 
 
@@ -608,6 +615,7 @@ class Strategy(Node):
 
     kind: Literal["strategy"] = "strategy"
     name: str
+    library: bool = False  # `library "name"`: definitions for strategies to import, no sections
     course: CourseRef | None = None
     items: tuple[Item, ...]
     comments: tuple[Comment, ...] = ()

@@ -6,6 +6,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from typing import Literal
 
 from pydantic import BaseModel, ConfigDict
@@ -69,6 +70,17 @@ class Reporter:
                   severity="warning")
 
 
+def distinct(diags: Iterable[Diagnostic]) -> list[Diagnostic]:
+    """The diagnostics without repeats, in order: a library's problems reach the user from its
+    own check and from every file that imports it, and are shown once."""
+    seen: dict[tuple, Diagnostic] = {}
+    for d in diags:
+        s = d.span
+        where = (s.file, s.line, s.column, s.end_line, s.end_column) if s else None
+        seen.setdefault((d.code, d.summary, where), d)
+    return list(seen.values())
+
+
 def sort_key(d: Diagnostic) -> tuple:
     s = d.span
     return (s.file, s.line, s.column, d.code) if s else ("", 0, 0, d.code)
@@ -129,5 +141,12 @@ ERROR_CODES: dict[str, str] = {
     "E607": "a map value out of its range",
     "E608": "a map check across keys fails (lines that do not join, a point off its line, ...)",
     "E609": "a strategy names a map file outside its own folder",
+    # imports (aekrunner/dsl/imports.py)
+    "E701": "an imported file that is not found, cannot be read, or is outside the folder",
+    "E702": "an import cycle",
+    "E703": "an imported library that has errors",
+    "E704": "a definition both imported and written here, or brought by two imports",
+    "E705": "an import of a strategy: only a library can be imported",
+    "E706": "a section or `defaults` in a library",
 }
 """Every error code with a one-line title; docs/language.md lists the same table."""

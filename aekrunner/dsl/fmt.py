@@ -136,6 +136,7 @@ def profile_units(p: A.Profile, level: int) -> list[Unit]:
 
 # node kind -> its printer; each takes the node class of its kind
 PRINTERS: dict[str, Callable[[Any, int], list[Unit]]] = {
+    "import": lambda n, lv: [Unit(lv, f"import {T.quote(n.path)}", _line(n))],
     "const": lambda c, lv: [Unit(lv, f"const {c.name} = {T.value(c.value)}", _line(c))],
     "profile": profile_units,
     "light": lambda n, lv: _braced("light", n, _aligned(n.fields, lv + 1), lv),
@@ -251,7 +252,8 @@ def _align_trailing(out: list[str], trails: dict[int, str]) -> None:
 
 def format_strategy(s: A.Strategy) -> str:
     """The canonical text of a strategy, with every comment kept."""
-    units = [Unit(0, f"strategy {T.quote(s.name)}", _line(s) if s.span else 0)]
+    header = "library" if s.library else "strategy"
+    units = [Unit(0, f"{header} {T.quote(s.name)}", _line(s) if s.span else 0)]
     if s.course is not None:
         m = T.quote(s.course.map) if s.course.is_path else s.course.map
         units.append(Unit(0, f"course {m} {s.course.side}", _line(s.course)))

@@ -110,9 +110,10 @@ def find_config(start: Path) -> LintConfig:
     return LintConfig()
 
 
-def suppressions(comments: tuple[A.Comment, ...]) -> dict[int, set[str] | None]:
-    """Line -> codes suppressed there (None: all). An own-line comment covers the next line too."""
-    out: dict[int, set[str] | None] = {}
+def suppressions(comments: tuple[A.Comment, ...]) -> dict[tuple[str, int], set[str] | None]:
+    """(file, line) -> codes suppressed there (None: all). An own-line comment covers the next
+    line too. By file: the comments of imported libraries hold in the libraries' lines."""
+    out: dict[tuple[str, int], set[str] | None] = {}
     for c in comments:
         m = SUPPRESS.search(c.text)
         if not m:
@@ -120,7 +121,7 @@ def suppressions(comments: tuple[A.Comment, ...]) -> dict[int, set[str] | None]:
         codes = (None if m.group(1) is None
                  else {x.strip().upper() for x in m.group(1).split(",") if x.strip()})
         lines = [c.span.line, c.span.line + 1] if c.own_line else [c.span.line]
-        for ln in lines:
+        for ln in ((c.span.file, n) for n in lines):
             prev = out.get(ln, set())
             out[ln] = None if codes is None or prev is None else prev | codes
     return out
@@ -136,20 +137,21 @@ def lint_loaded(loaded: Loaded, facts: MapFacts | None = None,
     checked = loaded.checked
     assert checked is not None  # ok: it parsed
     rep = Reporter()
-    ctx = LintContext(checked=checked, plan=compile_plan(checked), map=facts,
+    plan = None if loaded.library else compile_plan(checked)  # a library has no sections to run
+    ctx = LintContext(checked=checked, plan=plan, map=facts,
                       values=Values(checked.symbols, Reporter()), robot=robot)
-    quiet = suppressions(loaded.strategy.comments)
+    quiet = suppressions(checked.strategy.comments)
     seen: set[tuple] = set()
     for code, rule in sorted(RULES.items()):
         if not config.enabled(code, loaded.path) or (rule.needs_map and facts is None) \
                 or (rule.needs_robot and robot is None):
             continue
         for finding in rule.check(ctx):
-            line = (finding.node if isinstance(finding.node, A.Span) else finding.node.span).line
-            if line in quiet and ((codes := quiet[line]) is None or code in codes):
-                continue
             span = finding.node if isinstance(finding.node, A.Span) else finding.node.span
-            key = (code, span.line, span.column, finding.message)
+            at = (span.file, span.line)
+            if at in quiet and ((codes := quiet[at]) is None or code in codes):
+                continue
+            key = (code, span.file, span.line, span.column, finding.message)
             if key in seen:  # a value from `defaults` is one finding, not one per block
                 continue
             seen.add(key)

@@ -7,12 +7,14 @@ large) give a diagnostic too, so the CLI reports every problem one way.
 from __future__ import annotations
 
 import sys
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 from ..fsutil import NotRegularFile, read_regular
 from . import ast as A
-from .diagnostics import Diagnostic, Reporter, sort_key
+from .diagnostics import Diagnostic, Reporter, distinct, sort_key
+from .imports import has_imports, merge
 from .parse import MAX_BYTES, parse_text
 
 if TYPE_CHECKING:
@@ -28,8 +30,35 @@ class Loaded:
     path: str
     text: str | None
     strategy: A.Strategy | None = None
-    checked: Checked | None = None  # when the file parsed
+    checked: Checked | None = None  # when the file parsed; its strategy has the imports in place
     diagnostics: list[Diagnostic] = field(default_factory=list)
+    imported: dict[str, str] = field(default_factory=dict)  # each imported file's path -> text
+
+    @property
+    def sources(self) -> dict[str, str]:
+        """The text of this file and of every file it imports, by path: for the snippets."""
+        own = {self.path: self.text} if self.text is not None else {}
+        return {**own, **self.imported}
+
+    @property
+    def imports_digest(self) -> str | None:
+        """One SHA-256 over the imported files' paths and texts (None without imports): a run
+        records it, so that `aek view` can tell when a library has changed since."""
+        if not self.imported:
+            return None
+        import hashlib
+        import os
+
+        h = hashlib.sha256()
+        home = os.path.dirname(os.path.abspath(self.path))  # the same wherever it is run from
+        for path, text in sorted((os.path.relpath(os.path.abspath(p), home), t)
+                                 for p, t in self.imported.items()):
+            h.update(f"{len(path)}:{path}{len(text)}:".encode() + text.encode("utf-8"))
+        return h.hexdigest()
+
+    @property
+    def library(self) -> bool:
+        return self.strategy is not None and self.strategy.library
 
     @property
     def unreadable(self) -> bool:
@@ -90,8 +119,10 @@ def undecodable_span(path: str, data: bytes, start: int) -> A.Span:
                   start_byte=start, end_byte=start + 1)
 
 
-def load(path: str, text: str | None = None) -> Loaded:
-    """Reads (unless ``text`` is given), parses and validates one strategy."""
+def load(path: str, text: str | None = None, files: Mapping[str, str] | None = None) -> Loaded:
+    """Reads (unless ``text`` is given), parses and validates one strategy, with the libraries
+    it imports (read from ``files``, path -> text, where it has them: a sweep's workers run what
+    the user had)."""
     from .validate import validate
 
     name = "<stdin>" if path == "-" else path
@@ -103,8 +134,24 @@ def load(path: str, text: str | None = None) -> Loaded:
     result = parse_text(text, name)
     loaded = Loaded(name, text, result.strategy, diagnostics=list(result.diagnostics))
     if result.strategy is not None:
-        checked = validate(result.strategy)
+        strategy = result.strategy
+        if has_imports(strategy):
+            merged = merge(strategy, name, _reader(files))
+            strategy, loaded.imported = merged.strategy, merged.sources
+            loaded.diagnostics.extend(merged.diagnostics)
+        checked = validate(strategy)
         loaded.checked = checked
         loaded.diagnostics.extend(checked.diagnostics)
+        if loaded.imported:  # a library's own problems come from its own check and the merged one
+            loaded.diagnostics = distinct(loaded.diagnostics)
     loaded.diagnostics.sort(key=sort_key)
     return loaded
+
+
+def _reader(files: Mapping[str, str] | None):
+    def read(path: str) -> tuple[str | None, Diagnostic | None]:
+        if files is not None and path in files:
+            return files[path], None
+        return read_source(path)
+    return read
+

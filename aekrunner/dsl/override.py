@@ -84,8 +84,8 @@ def with_constants(loaded: Loaded, overrides: Mapping[str, str | float]) -> Load
 
     if not overrides:
         return loaded
-    strategy = loaded.strategy
-    assert strategy is not None, "constants are set in a strategy that parsed"
+    assert loaded.checked is not None, "constants are set in a strategy that parsed"
+    strategy = loaded.checked.strategy  # with its imports: an imported constant can be set too
     check_names(strategy, overrides)
     table = constants(strategy)
     new = {}
@@ -101,4 +101,4 @@ def with_constants(loaded: Loaded, overrides: Mapping[str, str | float]) -> Load
     checked = validate(changed)
     parse_diags = [d for d in loaded.diagnostics if d.code.startswith(("E0", "E1"))]
     diags = sorted(parse_diags + list(checked.diagnostics), key=sort_key)
-    return Loaded(loaded.path, loaded.text, changed, checked, diags)
+    return Loaded(loaded.path, loaded.text, changed, checked, diags, imported=loaded.imported)

@@ -97,14 +97,20 @@ class BuildAst:
 
     # ---- header -------------------------------------------------------
     def start(self, meta, header, *rest):
-        name, _ = header
+        name, library = header
         course = rest[0] if rest and isinstance(rest[0], A.CourseRef) else None
         items = rest[1:] if course is not None else rest
-        return _c(A.Strategy, span=self._s(meta), name=name, course=course, items=tuple(items),
-                  comments=self.comments)
+        return _c(A.Strategy, span=self._s(meta), name=name, library=library, course=course,
+                  items=tuple(items), comments=self.comments)
 
     def strategy_decl(self, meta, name):
-        return _unquote(name), self._s(meta)
+        return _unquote(name), False
+
+    def library_decl(self, meta, name):
+        return _unquote(name), True
+
+    def import_decl(self, meta, path):
+        return _c(A.Import, span=self._s(meta), path=_unquote(path))
 
     def course_decl(self, meta, map_ref, side):
         is_path = map_ref.type == "STRING"

@@ -96,6 +96,11 @@ class Validator:
                                   detail=f"the first is at line {seen_light.span.line}")
                 else:
                     seen_light = self.syms.light = item
+            elif isinstance(item, (A.Section, A.Defaults)) and self.s.library:
+                what = f"section `{item.name}`" if isinstance(item, A.Section) else "`defaults`"
+                self.rep.fail("E706", item, f"a library holds definitions only, not a {what}",
+                              help="move it into the strategy that imports the library; a "
+                                   "library holds const, profile, light, correction and import")
             elif isinstance(item, A.Section):
                 if item.name in self.syms.sections:
                     first = self.syms.sections[item.name]
@@ -116,7 +121,7 @@ class Validator:
                         for f in sub.fields:
                             if isinstance(f, A.DetectField) and f.name not in self.syms.observations:
                                 self.syms.observations[f.name] = f
-        if not self.syms.sections:
+        if not self.syms.sections and not self.s.library:
             self.rep.fail("E506", self.s.span, "the strategy has no section",
                           help="add `section start { block ... }`")
 
@@ -566,6 +571,7 @@ CHECK_ITEM: dict[str, Callable] = {
     "correction": Validator.check_correction,
     "defaults": Validator.check_defaults,
     "section": lambda v, s: None,  # its items come one by one from `scoped`
+    "import": lambda v, i: None,  # resolved before validation (dsl/imports.py)
 }
 
 

@@ -70,6 +70,7 @@ def sources(loaded: Loaded, override: str | None = None) -> dict:
             map_digest = None  # the run has loaded it; a file gone since is view's to report
     return {"strategy_file": path,
             "strategy_sha256": hashlib.sha256((loaded.text or "").encode("utf-8")).hexdigest(),
+            "imports_sha256": loaded.imports_digest,
             "map_file": str(mfile.resolve()) if mfile is not None else None,
             "map_sha256": map_digest}
 

@@ -81,13 +81,14 @@ def run(args: argparse.Namespace) -> int:
         names = [a.name for a in axes]
         if len(set(names)) != len(names):
             raise OverrideError("each constant may be varied once")
-        check_names(item.strategy, names)
+        check_names(item.checked.strategy, names)
     except OverrideError as exc:
         return _usage(str(exc))
     layout = int(args.layout) if args.layout is not None and args.layout.isdigit() else args.layout
     from .jobs import Spec, loaded_for
 
-    spec = Spec(path=args.strategy, text=item.text, side=args.course, disturbance=args.disturb,
+    spec = Spec(path=args.strategy, text=item.text, imports=tuple(sorted(item.imported.items())),
+                side=args.course, disturbance=args.disturb,
                 profile=args.profile, time_limit_s=args.time_limit, map_override=args.map,
                 layout=layout, plant=args.plant)
     from .core import plan_jobs

@@ -31,6 +31,7 @@ class Spec:
 
     path: str
     text: str
+    imports: tuple[tuple[str, str], ...] = ()  # (path, text) of each file the strategy imports
     side: str | None = None
     disturbance: str = "default"
     profile: str | None = None
@@ -42,7 +43,7 @@ class Spec:
     @property
     def key(self) -> str:
         h = hashlib.sha256(self.text.encode("utf-8"))
-        h.update(repr((self.path, self.map_override)).encode("utf-8"))
+        h.update(repr((self.path, self.map_override, self.imports)).encode("utf-8"))
         return h.hexdigest()
 
 
@@ -91,7 +92,7 @@ def loaded_for(spec: Spec, constants: tuple[tuple[str, str], ...] = ()) -> Loade
 
         base = _loaded.get((spec.key, ()))
         if base is None:
-            base = _loaded[(spec.key, ())] = load(spec.path, spec.text)
+            base = _loaded[(spec.key, ())] = load(spec.path, spec.text, dict(spec.imports))
         item = _loaded[key] = with_constants(base, dict(constants)) if constants else base
     return item
 

@@ -130,6 +130,9 @@ def _check_unchanged(run, loaded) -> None:
     digest = run.summary.get("strategy_sha256")
     if digest and digest != hashlib.sha256((loaded.text or "").encode("utf-8")).hexdigest():
         run.warnings.append(f"{loaded.path} has changed since the run; the tables show it as it is now")
+    elif "imports_sha256" in run.summary and run.summary["imports_sha256"] != loaded.imports_digest:
+        run.warnings.append(f"a file that {loaded.path} imports has changed since the run; the "
+                            "tables show it as it is now")
 
 
 def _write(out: Path, text: str, command: str) -> bool:

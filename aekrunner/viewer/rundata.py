@@ -59,7 +59,8 @@ def _float(text: str) -> float | None:
 _TEXT = (str, type(None))
 _NUMBER = (int, float, type(None))
 SUMMARY_TYPES: dict[str, tuple[type, ...]] = {
-    "strategy_file": _TEXT, "strategy_sha256": _TEXT, "map_file": _TEXT, "map_sha256": _TEXT,
+    "strategy_file": _TEXT, "strategy_sha256": _TEXT, "imports_sha256": _TEXT,
+    "map_file": _TEXT, "map_sha256": _TEXT,
     "map": _TEXT, "course": _TEXT, "layout": _TEXT, "result": _TEXT, "reason": _TEXT,
     "profile": _TEXT, "seed": (int, type(None)), "lap_time_s": _NUMBER, "sim_time_s": _NUMBER,
     "max_localisation_error_mm": _NUMBER, "final_localisation_error_mm": _NUMBER,
