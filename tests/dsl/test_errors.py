@@ -195,3 +195,51 @@ def test_next_in_the_last_section_is_e204(body, line, column):
     assert "there is no next one" in diags[0].summary
     # a section after it, even a section named `next`, gives `next` somewhere to go
     assert check_text(body + '\nsection next {\n  block "n" stop { until time 1 s -> finish }\n}').ok
+
+
+# ---- imports: each needs a second file, so each has a test of its own -------------------------
+
+_BODY = 'section start {\n  block "a" stop {\n    until time 1 s -> finish\n  }\n}\n'
+
+
+def _import_codes(tmp_path, **files: str) -> list[str]:
+    for name, text in files.items():
+        (tmp_path / name).write_text(text, encoding="utf-8")
+    return [d.code for d in load(str(tmp_path / "s.aek")).diagnostics]
+
+
+@triggers("E701")
+def test_an_import_of_a_missing_file_is_E701(tmp_path):
+    assert _import_codes(tmp_path, **{"s.aek": 'strategy "s"\nimport "none.aek"\n' + _BODY}) == ["E701"]
+
+
+@triggers("E702")
+def test_an_import_cycle_is_E702(tmp_path):
+    assert _import_codes(tmp_path, **{"s.aek": 'strategy "s"\nimport "s.aek"\n' + _BODY}) == ["E702"]
+
+
+@triggers("E703")
+def test_an_import_of_a_library_with_errors_is_E703(tmp_path):
+    codes = _import_codes(tmp_path, **{"s.aek": 'strategy "s"\nimport "l.aek"\n' + _BODY,
+                                       "l.aek": 'library "l"\nconst A = B\n'})
+    assert sorted(codes) == ["E201", "E703"]
+
+
+@triggers("E704")
+def test_a_name_both_imported_and_defined_is_E704(tmp_path):
+    codes = _import_codes(tmp_path, **{"s.aek": 'strategy "s"\nimport "l.aek"\nconst A = 2\n' + _BODY,
+                                       "l.aek": 'library "l"\nconst A = 1\n'})
+    assert codes == ["E704"]
+
+
+@triggers("E705")
+def test_an_import_of_a_strategy_is_E705(tmp_path):
+    codes = _import_codes(tmp_path, **{"s.aek": 'strategy "s"\nimport "t.aek"\n' + _BODY,
+                                       "t.aek": 'strategy "t"\n' + _BODY})
+    assert codes == ["E705"]
+
+
+@triggers("E706")
+def test_a_section_in_a_library_is_E706(tmp_path):
+    (tmp_path / "l.aek").write_text('library "l"\n' + _BODY, encoding="utf-8")
+    assert [d.code for d in load(str(tmp_path / "l.aek")).diagnostics] == ["E706"]

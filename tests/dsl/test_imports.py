@@ -326,3 +326,15 @@ def test_check_and_lint_of_a_library_alone(tmp_path):
     assert r.returncode == 0 and "1 file checked: no problems" in r.stderr
     r = aek("lint", "common.aek", cwd=tmp_path)
     assert r.returncode == 0 and "no `course` line" not in r.stderr, r.stderr
+
+
+def test_a_chain_twenty_deep_is_followed_to_its_end(tmp_path):
+    """benchmarks/bench_imports.py times this chain; here, that every link is taken in."""
+    for i in range(20):
+        nxt = f'import "l{i + 1}.aek"\n' if i < 19 else ""
+        write(tmp_path, **{f"l{i}.aek": f'library "l{i}"\n{nxt}const C{i} = {i}\n'})
+    write(tmp_path, **{"s.aek": 'strategy "s"\nimport "l0.aek"\n' + BODY})
+    loaded = load(str(tmp_path / "s.aek"))
+    assert loaded.ok, loaded.diagnostics
+    assert sorted(loaded.checked.symbols.consts) == sorted(f"C{i}" for i in range(20))
+    assert len(loaded.imported) == 20
