@@ -1,6 +1,7 @@
 """Mutation campaign over the shipped strategies: which realistic edits do `check` and `lint` miss?
 
-Each mutant is one edit a team member could make to courses/out_2010.aek or courses/in_2010.aek:
+Each mutant is one edit a team member could make to courses/out_2010.aek, courses/in_2010.aek
+or the robot that both import, courses/robot_2010.aek (its mutants are judged on both courses):
 a dropped `finish`, `-> next` or branch, two blocks swapped, a number halved, doubled, negated or
 zeroed, a unit mixed up, a drive method changed, an end condition duplicated, an area copied from
 the block before, `defaults` moved, a block deleted, a branch sent to another section, a `detect`
@@ -39,6 +40,7 @@ import random
 import sys
 from collections.abc import Callable, Iterator
 from dataclasses import asdict, dataclass, field
+from itertools import zip_longest
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -55,6 +57,8 @@ from aekrunner.run.mapfacts import map_facts  # noqa: E402
 from aekrunner.run.robotfacts import robot_facts  # noqa: E402
 
 COURSES = (ROOT / "courses" / "out_2010.aek", ROOT / "courses" / "in_2010.aek")
+LIBRARY = ROOT / "courses" / "robot_2010.aek"  # the robot and light that both strategies import
+SOURCES = (*COURSES, LIBRARY)
 DEFAULT_LIMIT = 400
 ROBOT = robot_facts()  # as `aek lint` has it
 RUN_SEED = 1  # the shipped runs: `aek run` seeds 1 unless told otherwise
@@ -522,21 +526,37 @@ def pools(src: Source, seed: int) -> dict[str, list[Candidate]]:
     return out
 
 
-def interleave(queues: list[tuple[Source, str, list[Candidate]]]) -> Iterator[tuple[Source, str, Candidate]]:
-    """Round robin over the pools: the n-th mutant of each pool before the (n+1)-th of any."""
+Queue = tuple[str, list[tuple[Source, Candidate]]]  # an operator and its candidates, all files
+
+
+def operator_queues(sources: list[Source], seed: int) -> list[Queue]:
+    """One queue per operator, its files' candidates taking turns, the queues shuffled by the
+    seed: so that the operators take turns however many files there are."""
+    by_operator: dict[str, list[list[tuple[Source, Candidate]]]] = {}
+    for src in sources:
+        for name, found in pools(src, seed).items():
+            by_operator.setdefault(name, []).append([(src, c) for c in found])
+    queues = [(name, [pair for row in zip_longest(*lists) for pair in row if pair is not None])
+              for name, lists in by_operator.items()]
+    random.Random(seed).shuffle(queues)
+    return queues
+
+
+def interleave(queues: list[Queue]) -> Iterator[tuple[Source, str, Candidate]]:
+    """Round robin over the operators: the n-th mutant of each before the (n+1)-th of any."""
     depth = 0
-    while any(depth < len(q) for _, _, q in queues):
-        for src, name, q in queues:
+    while any(depth < len(q) for _, q in queues):
+        for name, q in queues:
             if depth < len(q):
-                yield src, name, q[depth]
+                src, candidate = q[depth]
+                yield src, name, candidate
         depth += 1
 
 
-def generate(seed: int = 1, limit: int = DEFAULT_LIMIT, paths: tuple[Path, ...] = COURSES) -> list[Mutant]:
+def generate(seed: int = 1, limit: int = DEFAULT_LIMIT, paths: tuple[Path, ...] = SOURCES) -> list[Mutant]:
     """The campaign's mutants, the same list for the same seed; `limit` 0 keeps them all."""
     sources = [Source.read(p) for p in paths]
-    queues = [(src, name, q) for src in sources for name, q in pools(src, seed).items()]
-    random.Random(seed).shuffle(queues)
+    queues = operator_queues(sources, seed)
     seen = {src.data for src in sources}
     out: list[Mutant] = []
     for src, name, (what, edits) in interleave(queues):
@@ -590,15 +610,32 @@ def finished(run: dict) -> bool:
     return run["result"] == "finished" and run["in_garage"] is True
 
 
-def judge(mutant: Mutant, facts: MapFacts | None) -> Outcome:
+def runs_of(file: str) -> list[str]:
+    """The strategies that a mutant of ``file`` is judged by: itself, or for the library, both
+    strategies that import it (an edit of the shared robot must hold on both courses)."""
+    return [relative(p) for p in COURSES] if file == relative(LIBRARY) else [file]
+
+
+def mutant_loaded(mutant: Mutant, strategy: str) -> Loaded:
+    if strategy == mutant.file:
+        return load(str(ROOT / strategy), text=mutant.text)
+    return load(str(ROOT / strategy), files={str(ROOT / mutant.file): mutant.text})
+
+
+def judge(mutant: Mutant, facts: dict[str, MapFacts | None]) -> Outcome:
     """diagnosed, harmless or silent failure. An exception in check, lint or the run is a silent
-    failure too (nothing told the team), with the exception as its result."""
+    failure too (nothing told the team), with the exception as its result. A library's mutant is
+    diagnosed when check or lint of either strategy says so, harmless when both still park."""
+    run: dict = {}
     try:
-        loaded = load(str(ROOT / mutant.file), text=mutant.text)
-        diags = findings(loaded, facts)
+        loaded = [mutant_loaded(mutant, s) for s in runs_of(mutant.file)]
+        diags = [d for one in loaded for d in findings(one, facts[one.path])]
         if diags:
             return Outcome(mutant, DIAGNOSED, sorted({d.code for d in diags}))
-        run = run_facts(loaded)
+        for one in loaded:
+            run = run_facts(one)
+            if not finished(run):
+                break
     except Exception as exc:  # a crash is the most interesting silent failure of all
         run = {"result": "exception", "reason": f"{type(exc).__name__}: {exc}", "in_garage": False,
                "block": "-", "fired": None, "x_mm": None, "y_mm": None, "t_s": None, "sections": []}
@@ -626,10 +663,11 @@ def check_baseline(path: Path, facts: MapFacts | None) -> str | None:
 
 
 def campaign(mutants: list[Mutant], verbose: bool = False) -> list[Outcome]:
-    facts_of = {f: map_facts_of(ROOT / f) for f in sorted({m.file for m in mutants})}
+    files = sorted({s for m in mutants for s in runs_of(m.file)})
+    facts_of = {str(ROOT / f): map_facts_of(ROOT / f) for f in files}
     out = []
     for m in mutants:
-        outcome = judge(m, facts_of[m.file])
+        outcome = judge(m, facts_of)
         if verbose:
             print(f"{m.id} {outcome.verdict:<14} {m.operator:<20} {m.description}", file=sys.stderr)
         out.append(outcome)

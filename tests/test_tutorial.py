@@ -11,6 +11,7 @@ import re
 from pathlib import Path
 
 import pytest
+from shipped import standalone
 
 from aekrunner.common import DEFAULT_PLANT
 from aekrunner.dsl.lint import lint_loaded
@@ -25,7 +26,7 @@ EXCERPTS = re.findall(r"^```aek-excerpt (\S+)\n(.*?)^```", TUTORIAL, re.M | re.S
 OUTPUTS = re.findall(r"^```text\n(.*?)^```", TUTORIAL, re.M | re.S)
 
 OUT = ROOT / "courses" / "out_2010.aek"
-SHIPPED = OUT.read_text(encoding="utf-8")
+SHIPPED = standalone("out_2010.aek")  # edited as one file: with its robot written in
 PIVOT_X = 1000.0         # the seesaw's pivot (map.md)
 LEFT_EDGE_TOP = 3395.0   # the top straight's line (y 3405, 20 mm wide): its left edge, traced
 RIGHT_EDGE_NOTCH = 1723.0  # the notch's lower lane (y 1713): its right edge, traced towards -x

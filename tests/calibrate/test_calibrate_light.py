@@ -66,12 +66,13 @@ def test_snippet_pastes_into_a_shipped_strategy(tmp_path):
     path = write(tmp_path, {"white": flicker(411, 40, 9), "black": flicker(790, 40, 9),
                             "gray": flicker(603, 40, 9)})
     text = snippet(calibrate(read_samples(path)), path.name)
-    source = (ROOT / "courses" / "out_2010.aek").read_text(encoding="utf-8")
+    robot = ROOT / "courses" / "robot_2010.aek"  # where the shipped strategies keep their light
+    source = robot.read_text(encoding="utf-8")
     pasted = re.sub(r"light \{.*?\n\}", lambda _: text, source, count=1, flags=re.S)
     assert pasted != source
-    item = load("pasted.aek", pasted)
+    item = load(str(ROOT / "courses" / "out_2010.aek"), files={str(robot): pasted})
     assert item.ok, item.diagnostics
-    light = next(i for i in item.strategy.items if i.kind == "light")
+    light = next(i for i in item.checked.strategy.items if i.kind == "light")
     assert {f.key for f in light.fields} == {"white", "black", "gray", "smoothing"}
 
 

@@ -107,9 +107,10 @@ def test_the_profile_snippet_pastes_into_a_shipped_strategy(sim_run, capsys):
     main(["calibrate", "odometry", str(sim_run / "run"), "--points", str(sim_run / "points.csv"),
           "--strategy", str(sim_run / "wrong.aek"), "--name", "実機2号"])
     snippet = capsys.readouterr().out
-    source = (ROOT / "courses" / "out_2010.aek").read_text(encoding="utf-8")
+    robot = ROOT / "courses" / "robot_2010.aek"  # where the shipped strategies keep their profiles
+    source = robot.read_text(encoding="utf-8")
     pasted = source.replace("# ---- light calibration", snippet + "\n\n# ---- light calibration")
-    item = load("pasted.aek", pasted)
+    item = load(str(ROOT / "courses" / "out_2010.aek"), files={str(robot): pasted})
     assert item.ok, item.diagnostics
     plan = compile_plan(item.checked)
     assert plan.profiles["実機2号"].wheel_radius_mm == pytest.approx(TRUE_R, rel=0.01)

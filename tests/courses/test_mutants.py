@@ -46,8 +46,10 @@ def test_the_full_list_is_deterministic_distinct_and_large_enough(mutants):
     full = mutants.generate(seed=1, limit=0)
     assert len(full) >= 300
     assert [(m.id, m.text) for m in full[:50]] == [(m.id, m.text) for m in mutants.generate(1, 50)]
-    originals = {(ROOT / p).read_text(encoding="utf-8") for p in ("courses/out_2010.aek",
-                                                                  "courses/in_2010.aek")}
+    originals = {(ROOT / p).read_text(encoding="utf-8") for p in (
+        "courses/out_2010.aek", "courses/in_2010.aek", "courses/robot_2010.aek")}
+    assert {m.file for m in full} == {"courses/out_2010.aek", "courses/in_2010.aek",
+                                      "courses/robot_2010.aek"}
     texts = [m.text for m in full]
     assert len(set(texts)) == len(texts) and not originals & set(texts)
     # every operator has mutants on at least one file, and the first ten span ten operators

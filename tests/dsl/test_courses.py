@@ -61,7 +61,5 @@ def test_shipped_strategies_use_every_construct():
     needed = all_kinds() | {"turn to", "turn by", "relative correction", "pd", "pid", "qualified target",
                             "extends", "until braced", "until single", "unit mm", "unit cm", "unit s",
                             "unit deg", "unit %"}
-    # `import` is not among them yet: the shipped files are still to share their robot through
-    # a library; tests/dsl/test_imports.py covers the construct meanwhile
-    missing = needed - used - {"import"}
+    missing = needed - used
     assert not missing, sorted(missing)

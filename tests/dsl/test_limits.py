@@ -14,12 +14,13 @@ import pytest
 from dsl_helpers import check_text, codes
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from shipped import standalone
 
 from aekrunner.dsl.load import load
 from aekrunner.dsl.units import LIMITS, UNITS
 
 ROOT = Path(__file__).resolve().parents[2]
-OUT = (ROOT / "courses" / "out_2010.aek").read_text(encoding="utf-8")
+OUT = standalone("out_2010.aek")  # with its robot written in: the cases edit the profiles too
 
 
 def _errors(text: str):

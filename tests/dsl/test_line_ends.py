@@ -9,12 +9,14 @@ from pathlib import Path
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from shipped import standalone
 
 from aekrunner.cli import main
 from aekrunner.dsl.load import load
 
 ROOT = Path(__file__).resolve().parents[2]
-OUT = (ROOT / "courses" / "out_2010.aek").read_text(encoding="utf-8")
+OUT = standalone("out_2010.aek")  # loaded under another name: with its robot written in
+SHIPPED = (ROOT / "courses" / "out_2010.aek").read_text(encoding="utf-8")  # as `aek fmt` keeps it
 BROKEN = OUT.replace("    speed 40\n", "    speed 140\n", 1)  # one E401, far down the file
 
 
@@ -45,7 +47,7 @@ def test_any_mix_of_line_endings_gives_the_same_positions(endings):
 
 def test_fmt_turns_lone_crs_into_lf_and_says_so(tmp_path, capsys):
     path = tmp_path / "mac.aek"
-    path.write_bytes(OUT.replace("\n", "\r").encode("utf-8"))
+    path.write_bytes(SHIPPED.replace("\n", "\r").encode("utf-8"))
     assert main(["fmt", str(path)]) == 0
-    assert path.read_bytes() == OUT.encode("utf-8")
+    assert path.read_bytes() == SHIPPED.encode("utf-8")
     assert "turns the lone \\r line endings into \\n" in capsys.readouterr().err

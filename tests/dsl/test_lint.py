@@ -1146,6 +1146,11 @@ def _mutant(file: str, edit: tuple[str, str]):
 
     path = ROOT / "courses" / file
     text = path.read_text(encoding="utf-8")
+    robot = ROOT / "courses" / "robot_2010.aek"  # the profiles and light that both import
+    if edit[0] not in text:
+        shared = robot.read_text(encoding="utf-8")
+        assert shared.count(edit[0]) == 1, edit[0]
+        return load(str(path), text, files={str(robot): shared.replace(edit[0], edit[1])})
     assert text.count(edit[0]) == 1, edit[0]
     return load(str(path), text.replace(edit[0], edit[1]))
 

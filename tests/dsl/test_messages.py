@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 import pytest
+from shipped import standalone
 
 from aekrunner.dsl.load import load
 
@@ -119,7 +120,7 @@ def mistaken(m: Mistake) -> str:
 
 def _edited(m: Mistake) -> tuple[str, int]:
     """The text with the mistake made, and the line where its last edit starts."""
-    text = (COURSES / m.course).read_text(encoding="utf-8")
+    text = standalone(m.course)  # loaded under its bare name: with its robot written in
     at = 0
     for old, new in m.edits:
         assert old in text, f"{m.name}: {old!r} is not in {m.course}"

@@ -48,7 +48,8 @@ def test_random_edits_of_shipped_files_never_raise(name, data):
     consistent(load(name, text[:i] + insert + text[j:]))
 
 
-@given(name=st.sampled_from(sorted(SHIPPED)), data=st.data())
+@given(name=st.sampled_from(sorted(n for n, t in SHIPPED.items() if "\nsection " in t)),
+       data=st.data())
 @settings(max_examples=60)
 def test_truncated_shipped_files_exit_1_with_a_diagnostic(name, data, tmp_path_factory):
     text = SHIPPED[name]

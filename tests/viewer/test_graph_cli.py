@@ -258,6 +258,7 @@ def test_view_of_a_run_finds_its_strategy_and_warns_when_it_changed(run_dir, tmp
     for name in ("trace.csv", "events.jsonl"):
         (copy / name).write_bytes((run_dir / name).read_bytes())
     changed = tmp_path / "in.aek"
+    (tmp_path / "robot_2010.aek").write_bytes((IN_STRATEGY.parent / "robot_2010.aek").read_bytes())
     changed.write_text(IN_STRATEGY.read_text(encoding="utf-8").replace("左直線", "左の直線"),
                        encoding="utf-8")
     summary["strategy_file"] = str(changed)
