@@ -409,7 +409,7 @@ def test_step5_works_as_written():
     assert [b["name"] for b in blocks][-4:] == ["階段後ライン探索", "停止", "その場で探索", "左直線"]
     search, last = blocks[-2], blocks[-1]
     assert search["fired"].startswith("color black") and search["end"] - search["start"] < 0.5  # at once
-    assert last["fired"] == "time 15 s" and "Its guard fires after 15 s" in FLAT
+    assert last["fired"] == "time 30 s" and "The shared guard fires after 30 s" in FLAT
     assert f"ends `{run['result']} ({run['reason']})`" in FLAT
     # the edit step 5 shows: the block ends the run, lint is quiet, and the run finishes
     (edit,) = re.findall(r"^```aek-edit\n(.*?)^```", TUTORIAL, re.M | re.S)
@@ -484,8 +484,10 @@ def test_the_naive_stairs_fall_where_the_tutorial_says(naive, sweep):
 def test_the_naive_stairs_come_down_beside_the_line(naive, sweep):
     run = _run(naive, seed=1, disturbance="default")
     s = run.summary
-    assert f"the run ends `{s['result']} ({s['reason']})`" in FLAT
-    assert [b["name"] for b in s["blocks"]][-2:] == ["ライン再捕捉", "右下まで"]
+    assert f"the run ends `{s['result']} ({s['reason']})`, 15 s late, in {s['lap_time_s']:.2f} s" in FLAT
+    lost = next(b for b in s["blocks"] if b["name"] == "右下まで")
+    assert f"wanders for {lost['end'] - lost['start']:.1f} s before it finds the line again" in FLAT
+    assert lost["end"] - lost["start"] > 15.0  # against 3 s without disturbances
     first = [e for e in run.result.trace.of_type("step_up") if FIRST_RISER - 100 < e["x"] < FIRST_RISER]
     assert len(first) > 1  # rocking at the first riser too
     y = _during(run, "二段目", "true_y")[-1]

@@ -1042,10 +1042,7 @@ def test_l033_map_facts_know_the_garages():
 GARAGE_IN = '''  block "ガレージイン" navigate to (3500 mm, 2010 mm) {
     speed 30
     pd    0.8 15.0
-    until {
-      area GARAGE
-      time 6 s -> abort "missed the garage"
-    }
+    until area GARAGE
   }
 '''
 
@@ -1056,20 +1053,17 @@ SILENT_MUTANTS = [
       'block "ガレージへ向く" turn to 90 deg {\n    speed 40\n    pd    0.0 3.0'),
      'gains: garage."ガレージへ向く": `pd 3.0 0.0` P and D swapped'),
     # the block after it, which starts that much earlier along the line, has too little time: L030
-    (("L021", "L030"), "out_2010.aek",
-     ("area rect (2100 mm, 0 mm) .. (2300 mm, 500 mm)",
-      "area rect (550 mm, 0 mm) .. (800 mm, 500 mm)"),
-     'area-from-previous: left_side."下直線"'),
-    ("L029", "out_2010.aek",
-     ('block "右下まで" trace right', 'block "右下まで" trace left'),
-     'method: garage."右下まで": `trace right` -> `trace left`'),
+    # (the OUT strategy's own guards were each block's once, and these edits of them failed
+    # silently: an area copied from the block before, the other edge of the line, and deleted
+    # blocks whose next block's guard then fired. Under the shared guards of 30 s the lap
+    # survives them, so they are no longer silent failures, and the guards' own units are)
     ("L030", "out_2010.aek",
-     ('time 8 s -> abort "stuck on the first step"', 'time 8 ms -> abort "stuck on the first step"'),
-     'unit: stairs."一段目": `8 s` -> `8 ms`'),
+     ('time 12 s -> abort "stuck on the seesaw"', 'time 12 ms -> abort "stuck on the seesaw"'),
+     'unit: seesaw defaults: `12 s` -> `12 ms`'),
     ("L030", "out_2010.aek",
-     ('time 15 s -> abort "lost the line on the bottom"',
-      'time 15 ms -> abort "lost the line on the bottom"'),
-     'unit: left_side."下直線": `15 s` -> `15 ms`'),
+     ('until time 30 s -> abort "lost the line or stuck"',
+      'until time 30 ms -> abort "lost the line or stuck"'),
+     'unit: defaults: `30 s` -> `30 ms`'),
     ("L031", "out_2010.aek",
      ("speed   60\n    correct D", "speed   0\n    correct D"),
      'number-speed: garage."右直線": `60` -> `0`'),
@@ -1091,16 +1085,6 @@ SILENT_MUTANTS = [
     (("L003", "L030"), "in_2010.aek",
      ("area rect (4250 mm, 2950 mm)", "area rect (4250 cm, 2950 mm)"),
      'unit: bottom."ガレージ手前まで": `4250 mm` -> `4250 cm`'),
-    ("L030", "out_2010.aek",
-     ('  block "右直線" trace right {\n    speed   60\n    correct D, D2\n    until {\n'
-      '      area rect (4950 mm, 1300 mm) .. (5460 mm, 1450 mm)\n'
-      '      time 10 s -> abort "lost the line on the right side"\n    }\n  }\n', ""),
-     'delete-block: garage."右直線"'),
-    ("L030", "out_2010.aek",
-     ('  block "下直線" trace left {\n    speed   FAST\n    correct C\n    until {\n'
-      '      area rect (2100 mm, 0 mm) .. (2300 mm, 500 mm)\n'
-      '      time 15 s -> abort "lost the line on the bottom"\n    }\n  }\n', ""),
-     'delete-block: left_side."下直線"'),
     ("L030", "in_2010.aek",
      ('  block "ガレージ手前まで" trace left {\n    speed   80\n    correct M\n    until {\n'
       '      area rect (4250 mm, 2950 mm) .. (4300 mm, 3300 mm)\n'
@@ -1364,7 +1348,6 @@ CAMPAIGN = [
 # a swap moves the other block's area further on too: the guard of the block that now comes first
 # fires before the robot can trace that far (L030, along the line)
 SWAP_ALSO = {
-    "M0027": ("L030", 'time 8 s -> abort "lost the line in the curve before the slope"'),
     "M0335": ("L030", 'time 10 s -> abort "did not reach the partitions"'),
     "M0366": ("L030", 'time 8 s -> abort "lost the line before the garage"'),
 }

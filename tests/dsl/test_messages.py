@@ -23,6 +23,8 @@ IN = "in_2010.aek"
 OUT_DEFAULTS = """defaults {
   pd     1.0 5.0  # was 0.6/15: D on the raw light saturates, pitch moves the reading
   target 50 %     # midway between the calibrated white and black
+  # every block's guard: no block of a lap runs 30 s (the longest, the top straight, takes 13 s)
+  until time 30 s -> abort "lost the line or stuck"
 }
 """
 OUT_END = 'abort "could not find the line"\n}\n'
@@ -50,9 +52,9 @@ MISTAKES = [
     Mistake("misspelt-profile-key-after-a-preset",
             one("gains        rcx  #", "gains        rcx\n  gyro_ofset 3  #"), 1, 3,
             "gyro_ofset", "E213", "unknown profile field `gyro_ofset`", "did you mean `gyro_offset`?"),
-    Mistake("unit-of-the-asked-dimension", one("distance 600 mm", "distance 600 mn"), 0, 20,
+    Mistake("unit-of-the-asked-dimension", one("distance 600 mm", "distance 600 mn"), 0, 24,
             "mn", "E101", "unexpected `mn`", "did you mean `mm`? `distance` is a length"),
-    Mistake("unit-spelt-out", one("time 25 s -> abort", "time 25 sec -> abort"), 0, 15,
+    Mistake("unit-spelt-out", one("time 30 s -> abort", "time 30 sec -> abort"), 0, 17,
             "sec", "E101", "unexpected `sec`", "did you mean `s`? `time` is a time"),
     Mistake("unit-of-a-constant", one("const FAST       = 80", "const FAST       = 80 mn"), 0, 23,
             "mn", "E101", "unexpected `mn`", "did you mean `mm`?"),
@@ -83,8 +85,8 @@ MISTAKES = [
             "finsh", "E204", "unknown section `finsh`", "did you mean `finish`?"),
     Mistake("misspelt-next", one("distance 200 mm -> next", "distance 200 mm -> nxet"), 0, 26,
             "nxet", "E204", "unknown section `nxet`", "did you mean `next`?"),
-    Mistake("misspelt-abort", one('-> abort "missed the garage"', '-> abrot "missed the garage"'),
-            0, 19, "abrot", "E101", "unexpected `abrot`", "did you mean `abort`?"),
+    Mistake("misspelt-abort", one('-> abort "stuck on the seesaw"', '-> abrot "stuck on the seesaw"'),
+            0, 20, "abrot", "E101", "unexpected `abrot`", "did you mean `abort`?"),
     Mistake("number-with-two-points", one("pd    0.8 20.0", "pd    0.8.0 20.0"), 0, 11,
             "0.8.0", "E101", "malformed number `0.8.0`", "one decimal point"),
     Mistake("number-with-two-points-that-parses", one("pd    0.8 20.0", "pd    0.8.0"), 0, 11,
