@@ -236,6 +236,17 @@ class Block:
     conditions: tuple[EndCondition, ...]
     next: Branch
     line: int
+    ramp: SpeedRamp | None = None  # the method's speed changes along the block
+
+
+@dataclass(frozen=True, slots=True)
+class SpeedRamp:
+    """The method's speed goes linearly from its own ``speed`` at the block's start to ``to``
+    after ``over`` mm driven (``by`` "distance") or ``over`` ms (``by`` "time"), then holds."""
+
+    to: float
+    over: float
+    by: str  # "distance" | "time"
 
 
 @dataclass(frozen=True, slots=True)

@@ -276,8 +276,13 @@ CONDITIONS: tuple[type[ConditionNode], ...] = get_args(get_args(Condition)[0])
 
 
 class SpeedField(Node):
+    """``speed V``, or a ramp ``speed V to W over D``: from V at the block's start to W after D
+    (a length driven or a time), linearly, and W from then on."""
+
     kind: Literal["speed"] = "speed"
     value: Value
+    to: Value | None = None
+    over: Value | None = None
 
 
 class GainsField(Node):

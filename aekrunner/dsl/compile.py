@@ -233,11 +233,21 @@ class Compiler:
                               text=text.condition(c, with_branch=False), line=c.span.line,
                               **self.args(c))
             for c in conditions(b, defaults))
-        return P.Block(index=i, section=sec.name, name=b.name, method=method,
+        speed = fields.get("speed")
+        ramp = self.ramp(speed) if isinstance(speed, A.SpeedField) else None
+        return P.Block(index=i, section=sec.name, name=b.name, method=method, ramp=ramp,
                        pwm_offset=self.num(pwm.value, "none") if isinstance(pwm, A.PwmOffsetField)
                        else 0.0,
                        corrections=tuple(correct.names) if isinstance(correct, A.CorrectField) else (),
                        conditions=conds, next=nxt, line=b.span.line)
+
+    def ramp(self, f: A.SpeedField) -> P.SpeedRamp | None:
+        if f.to is None or f.over is None:
+            return None
+        over, dim = self.values.scalar_of(f.over, ("length", "time"), "")
+        assert over is not None, "validated values resolve"
+        return P.SpeedRamp(to=self.num(f.to, "none"), over=over,
+                           by="distance" if dim == "length" else "time")
 
     def decision(self, i: int, sec: A.Section, d: A.Decision, nxt: P.Branch) -> P.Decision:
         cases = tuple(P.Case(_expr(c.when), self.branch(sec, c.branch)) for c in d.cases)

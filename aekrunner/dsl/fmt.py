@@ -48,7 +48,8 @@ def field_parts(f: A.Node) -> tuple[str, str]:
 
 # field kind -> its printer; each takes the field class of its kind
 FIELD_PARTS: dict[str, Callable[[Any], tuple[str, str]]] = {
-    "speed": lambda f: ("speed", T.value(f.value)),
+    "speed": lambda f: ("speed", T.value(f.value) + (
+        f" to {T.value(f.to)} over {T.value(f.over)}" if f.to is not None and f.over is not None else "")),
     "gains": lambda f: ("pd", f"{T.value(f.p)} {T.value(f.d)}") if f.i is None
     else ("pid", f"{T.value(f.p)} {T.value(f.i)} {T.value(f.d)}"),
     "target": lambda f: ("target", T.value(f.value)),

@@ -183,8 +183,8 @@ class BuildAst:
                   method=method, fields=tuple(fields))
 
     # ---- block fields -------------------------------------------------
-    def f_speed(self, meta, v):
-        return _c(A.SpeedField, span=self._s(meta), value=v)
+    def f_speed(self, meta, v, to=None, over=None):
+        return _c(A.SpeedField, span=self._s(meta), value=v, to=to, over=over)
 
     def f_pd(self, meta, p, d):
         return _c(A.GainsField, span=self._s(meta), p=p, d=d, i=None)

@@ -389,10 +389,21 @@ def speed_too_high(ctx: LintContext) -> Iterator[Finding]:
         f = eff.get("speed")
         if not isinstance(f, A.SpeedField) or b.method.kind in ("turn", "scan", "stop"):
             continue
-        v = ctx.values.scalar(f.value, "none", "speed")
-        if v is not None and abs(v) > MAX_SPEED:
-            yield Finding(own.get("speed", f), f"speed {v:g} leaves the balancer too little PWM to "
-                                               f"stay upright (limit {MAX_SPEED})")
+        for node, v, what in _speeds(ctx, f):
+            if abs(v) > MAX_SPEED:
+                yield Finding(own.get("speed", f) if node is f.value else node,
+                              f"{what} {v:g} leaves the balancer too little PWM to stay upright "
+                              f"(limit {MAX_SPEED})")
+
+
+def _speeds(ctx: LintContext, f: A.SpeedField) -> list[tuple[A.Node, float, str]]:
+    """(where, value, what) of the speeds a field drives at: its own, and a ramp's end."""
+    out: list[tuple[A.Node, float, str]] = []
+    for node, what in ((f.value, "speed"), (f.to, "the ramp's end speed")):
+        v = ctx.values.scalar(node, "none", "speed") if node is not None else None
+        if node is not None and v is not None:
+            out.append((node, v, what))
+    return out
 
 
 @rule("L008", "gains-out-of-range", "PD gains outside the range that keeps the robot stable, or a "
@@ -976,9 +987,10 @@ def negative_speed(ctx: LintContext) -> Iterator[Finding]:
         f = eff.get("speed")
         if not isinstance(f, A.SpeedField) or b.method.kind not in ("trace", "navigate"):
             continue
-        v = ctx.values.scalar(f.value, "none", "speed")
-        if v is None or v >= 0:
+        backwards = [(node, v, what) for node, v, what in _speeds(ctx, f) if v < 0]
+        if not backwards:
             continue
+        node, v, said = backwards[0]
         if b.method.kind == "trace":
             what = ("the tracer reverses along the line with its steering unchanged, which pushes "
                     "the sensor off the edge instead of back onto it")
@@ -986,8 +998,9 @@ def negative_speed(ctx: LintContext) -> Iterator[Finding]:
             what = ("the robot keeps its nose on the target and backs away from it, so it never "
                     "gets there")
         src = "" if "speed" in own else " (from `defaults`)"
-        yield Finding(own.get("speed", f), f"speed {v:g}{src} drives `{b.method.kind}` block "
-                                           f"`{b.name}` backwards: {what}")
+        yield Finding(own.get("speed", f) if node is f.value else node,
+                      f"{said} {v:g}{src} drives `{b.method.kind}` block `{b.name}` backwards: "
+                      f"{what}")
 
 
 # ---- L023: a PID line trace whose integral winds up ---------------------------------
@@ -1567,6 +1580,12 @@ def _speed_before(ctx: LintContext, b: A.Block) -> float | None:
 def zero_speed(ctx: LintContext) -> Iterator[Finding]:
     for _, b, eff, own in _effective(ctx):
         f = eff.get("speed")
+        if isinstance(f, A.SpeedField) and f.over is not None and b.method.kind in DRIVING:
+            stuck = _stuck_ramp(ctx, f)
+            if stuck is not None:
+                yield Finding(f, f"`{b.method.kind}` block `{b.name}`'s ramp {stuck}",
+                              "give the ramp a time (`over 2 s`), or let it start and end above 0")
+                continue
         if not isinstance(f, A.SpeedField) or ctx.values.scalar(f.value, "none", "speed") != 0:
             continue
         why = _needs_motion(ctx, b)
@@ -1579,6 +1598,24 @@ def zero_speed(ctx: LintContext) -> Iterator[Finding]:
         yield Finding(own.get("speed", f), f"speed 0{src} in `{b.method.kind}` block `{b.name}`: "
                                            f"{why}; the block ends only on its other conditions",
                       fix)
+
+
+def _stuck_ramp(ctx: LintContext, f: A.SpeedField) -> str | None:
+    """Why a ramp over a length never gets through it, in words; None when it does. Its speed
+    grows with the length driven: from 0 nothing is driven, and towards 0 the last of the length
+    is driven ever more slowly and never."""
+    if f.to is None or f.over is None:
+        return None
+    dim = ctx.values.scalar_of(f.over, ("length", "time"), "the ramp's `over`")[1]
+    if dim != "length":
+        return None
+    if ctx.values.scalar(f.value, "none", "speed") == 0:
+        return ("starts at speed 0 and grows with the length driven, so the robot never moves "
+                "and the block ends only on its other conditions")
+    if ctx.values.scalar(f.to, "none", "speed") == 0:
+        return ("slows to 0 as it nears the end of its length, so the robot never drives the "
+                "last of it and stands still short of it")
+    return None
 
 
 # ---- L032: a light level that no sensor reads ------------------------------------------------

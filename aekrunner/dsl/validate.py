@@ -360,6 +360,12 @@ class Validator:
                 continue
             FIELD_CHECKS[f.kind](self, f, sec)
         have = set(seen) | {k for k in defaults if k in allowed}
+        speed = seen.get("speed") or (defaults.get("speed") if "speed" in allowed else None)
+        if isinstance(speed, A.SpeedField) and method_syntax(method).motion == "turning" \
+                and ramp_dimension(Values(self.syms, Reporter()), speed) == "length":
+            self.rep.fail("E503", speed.over or speed, f"a ramp over a length does not apply to a "
+                          f"`{method}` block: it turns on the spot and drives no length",
+                          help="give the ramp a time, such as `over 2 s`")
         for need in METHOD_REQUIRED[method]:
             if need not in have and not self._given_too_late(sec, b, need):
                 self.rep.fail("E501", b.name_span, f"`{method}` block `{b.name}` needs "
@@ -473,6 +479,23 @@ def _range(v: Validator, node: A.Value, value: float | None, lo: float | None, h
 
 def _speed(v: Validator, f: A.SpeedField, _sec) -> None:
     _range(v, f.value, v.values.scalar(f.value, "none", "`speed`"), -100, 100, "`speed`")
+    if f.to is None or f.over is None:
+        return
+    _range(v, f.to, v.values.scalar(f.to, "none", "the ramp's end speed"), -100, 100,
+           "the ramp's end speed")
+    over, _ = v.values.scalar_of(f.over, ("length", "time"), "the ramp's `over`")
+    if over is not None and over <= 0:
+        v.rep.fail("E401", f.over, "a ramp's `over` must be above 0",
+                   help="give the length or the time over which the speed changes, such as "
+                        "`over 300 mm` or `over 2 s`")
+
+
+def ramp_dimension(v: Values, f: A.SpeedField) -> str | None:
+    """"length" or "time" for a ramp, None for a plain speed (or an `over` of neither)."""
+    if f.to is None or f.over is None:
+        return None
+    value, dim = v.scalar_of(f.over, ("length", "time"), "the ramp's `over`")
+    return dim if value is not None else None
 
 
 def _gains(v: Validator, f: A.GainsField, _sec) -> None:

@@ -58,6 +58,50 @@ class Controller:
     def stop(self, state: SharedState) -> None:
         """Called once when the block ends."""
 
+    def set_speed(self, speed: float) -> None:
+        """Changes the speed the controller drives or turns at (a ramp, `Ramped`)."""
+        raise NotImplementedError(f"a `{self.kind}` controller has no speed")
+
+
+class Ramped(Controller):
+    """Another controller whose speed follows a ramp: from ``start`` at the block's start to
+    ``to`` after ``over`` mm on the odometer (``by_distance``) or ``over`` ms, linearly, then
+    ``to``. Why a wrapper: every method with a speed ramps the same way, and each controller
+    keeps its own law."""
+
+    kind = "ramped"  # not a method of its own: never in CONTROLLERS
+    reads = ("distance", "time_ms")
+    __slots__ = ("_at0", "by_distance", "finished", "inner", "over", "start_speed", "to")
+
+    def __init__(self, inner: Controller, start: float, to: float, over: float,
+                 by_distance: bool) -> None:
+        if not over > 0:
+            raise ValueError(f"a ramp's length or time must be above 0, not {over}")
+        self.inner = inner
+        self.start_speed = start
+        self.to = to
+        self.over = over
+        self.by_distance = by_distance
+        self.finished = False
+        self._at0 = 0.0
+
+    def _at(self, state: SharedState) -> float:
+        return state.distance if self.by_distance else float(state.time_ms)
+
+    def start(self, state: SharedState) -> None:
+        self._at0 = self._at(state)
+        self.inner.set_speed(self.start_speed)
+        self.inner.start(state)
+
+    def update(self, state: SharedState) -> None:
+        done = min(abs(self._at(state) - self._at0) / self.over, 1.0)
+        self.inner.set_speed(self.start_speed + (self.to - self.start_speed) * done)
+        self.inner.update(state)
+        self.finished = self.inner.finished
+
+    def stop(self, state: SharedState) -> None:
+        self.inner.stop(state)
+
 
 CONTROLLERS: dict[str, type[Controller]] = {}
 
@@ -112,6 +156,9 @@ class LineTrace(Controller):
         self._sum = 0.0
         self._fresh = True
 
+    def set_speed(self, speed: float) -> None:
+        self.speed = speed
+
     def update(self, state: SharedState) -> None:
         e = self.polarity * (state.light_smooth - self.target)
         if self._fresh:
@@ -153,6 +200,9 @@ class NavigateTo(Controller):
     def bearing_error(self, state: SharedState) -> float:
         bearing = math.degrees(math.atan2(self.ty - state.y, self.tx - state.x))
         return wrap180(bearing - state.heading)
+
+    def set_speed(self, speed: float) -> None:
+        self.speed = speed
 
     def update(self, state: SharedState) -> None:
         e = self.bearing_error(state)
@@ -202,6 +252,9 @@ class Turn(Controller):
             return self._goal - state.heading
         return wrap180(self._goal - state.heading)
 
+    def set_speed(self, speed: float) -> None:
+        self.speed = abs(speed)
+
     def update(self, state: SharedState) -> None:
         e = self.error(state)
         state.forward = 0.0
@@ -237,6 +290,9 @@ class Straight(Controller):
     def start(self, state: SharedState) -> None:
         self.hold = state.heading
         self._prev = 0.0
+
+    def set_speed(self, speed: float) -> None:
+        self.speed = speed
 
     def update(self, state: SharedState) -> None:
         e = self.hold - state.heading
@@ -286,6 +342,9 @@ class Scan(Controller):
         state.scan_start_heading = state.heading
         state.scan_seq += 1
         state.scan_active = True
+
+    def set_speed(self, speed: float) -> None:
+        self.speed = abs(speed)
 
     def update(self, state: SharedState) -> None:
         state.forward = 0.0

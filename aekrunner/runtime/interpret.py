@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from .. import plan as P
 from .balancer import MIXERS, PRESETS, Balancer, BalancerParams, DirectDrive, Drive
 from .conditions import CONDITIONS, DRIVE_PERIOD_MS, Condition, ConditionSet
-from .controllers import CONTROLLERS, Controller, Stop
+from .controllers import CONTROLLERS, Controller, Ramped, Stop
 from .hal import Robot
 from .light import LightCalibration
 from .odometry import Odometry
@@ -221,6 +221,9 @@ class Interpreter:
         self.block_started_ms = self.now()
         method = b.method
         controller = CONTROLLERS[method.kind].from_plan(method, self.calibration.polarity)
+        if b.ramp is not None:
+            controller = Ramped(controller, getattr(method, "speed", 0.0), b.ramp.to, b.ramp.over,
+                                by_distance=b.ramp.by == "distance")
         conditions = [CONDITIONS[c.kind].from_plan(c) for c in b.conditions]
         if method.ends_itself:
             conditions.append(Reached(controller))

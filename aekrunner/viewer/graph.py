@@ -47,6 +47,16 @@ def method_text(b: P.Block) -> str:
     return b.method.label
 
 
+def node_text(b: P.Block) -> str:
+    """The method, and a speed ramp when the block has one (the graph shows no other speed: a
+    ramp shapes what the block does, as its method does)."""
+    if b.ramp is None:
+        return method_text(b)
+    r = b.ramp
+    over = f"{r.over:g} mm" if r.by == "distance" else f"{r.over / 1000.0:g} s"
+    return f"{method_text(b)}, speed {getattr(b.method, 'speed', 0.0):g} → {r.to:g} over {over}"
+
+
 def expr_text(e: P.Expr, parent: int = 0) -> str:
     """A plan expression, as the language writes it, with the parentheses its meaning needs."""
     if isinstance(e, P.Obs):
@@ -100,7 +110,7 @@ def build_graph(plan: P.Plan) -> Graph:
     sections = list(dict.fromkeys(i.section for i in plan.items)) or list(plan.sections)
     for item in plan.items:
         if isinstance(item, P.Block):
-            nodes[f"n{item.index}"] = Node(f"n{item.index}", "block", item.name, method_text(item),
+            nodes[f"n{item.index}"] = Node(f"n{item.index}", "block", item.name, node_text(item),
                                            item.section, item.index)
         elif isinstance(item, P.Decision):
             nodes[f"n{item.index}"] = Node(f"n{item.index}", "decision", item.name, "decide",

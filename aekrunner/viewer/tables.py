@@ -48,7 +48,12 @@ def _cells(item, plan: P.Plan) -> list[str]:
         ends.append(f"heading reached → next: {esc(_target(item.next, plan))}")
     target = f"{m.target:g}" if isinstance(m, P.Trace) else ""
     speed = getattr(m, "speed", None)
-    return [method, f"{speed:g}" if speed is not None else "", gains,
+    shown = f"{speed:g}" if speed is not None else ""
+    if item.ramp is not None:
+        r = item.ramp
+        over = f"{num(r.over)} mm" if r.by == "distance" else f"{num(r.over / 1000.0)} s"
+        shown += f" → {r.to:g} over {over}"
+    return [method, shown, gains,
             f"{item.pwm_offset:g}" if item.pwm_offset else "", target, "<br>".join(ends),
             esc(", ".join(item.corrections))]
 
