@@ -61,6 +61,8 @@ class RobotFacts:
     balance_growth: Callable[[P.Profile], float]
     delay_ms: float  # the sensing and actuation delay that figure assumes
     period_ms: float  # the balance period it is per
+    wheel_radius_mm: float | None = None  # the simulated robot's own geometry (rule L040)
+    half_tread_mm: float | None = None
 
 
 @dataclass
@@ -2044,3 +2046,46 @@ def color_already_holds(ctx: LintContext) -> Iterator[Finding]:
         yield Finding(c, f"block `{b.name}` starts on {pc.color}: block `{src.name}` goes on into "
                          f"it on `{usual[0].text}`{also}, so `{T.condition(c, with_branch=False)}` "
                          f"holds from the first tick and `{b.name}` ends at once")
+
+
+# ---- L040: a profile unlike the robot the dry run simulates -------------------------------------
+
+GEOMETRY_FACTOR = 1.5
+"""How far a profile's wheel radius or half tread may stray from the simulated robot's, as a
+factor either way: the robots teams build differ by less (an EV3's 50 mm wheel and 88 mm half
+tread against the NXTway-GS's 40 and 70 are 1.25 and 1.26), while a unit, a digit or a half
+slipped in an edit is 2 or 10."""
+
+
+def _geometry(ctx: LintContext, p: A.Profile) -> Iterator[tuple[A.Node, str, float, float]]:
+    """(where, key, the profile's value, the simulated robot's) of each geometry field the
+    profile writes itself (an inherited one is its base's finding)."""
+    robot = ctx.robot
+    assert robot is not None  # needs_robot
+    for key, real in (("wheel_radius", robot.wheel_radius_mm), ("half_tread", robot.half_tread_mm)):
+        f = _own(p, key)
+        if f is None or real is None or not f.values:
+            continue
+        v = ctx.values.scalar(f.values[0], "length", f"`{key}`")
+        if v is not None and v > 0:
+            yield f, key, v, real
+
+
+@rule("L040", "profile-unlike-robot", "a profile whose wheel radius or half tread is far from the "
+      "robot the dry run simulates", "check the value and its unit against the robot (`aek "
+      "calibrate odometry` measures both, docs/calibrate.md)", needs_robot=True)
+def profile_unlike_robot(ctx: LintContext) -> Iterator[Finding]:
+    if ctx.robot is None:
+        return
+    for name, p in ctx.checked.symbols.profiles.items():
+        for where, key, v, real in _geometry(ctx, p):
+            ratio = v / real
+            if 1 / GEOMETRY_FACTOR <= ratio <= GEOMETRY_FACTOR:
+                continue
+            how = f"{ratio:.2g} times"
+            turns = ("every distance it counts" if key == "wheel_radius"
+                     else "every turn it counts")
+            yield Finding(where, f"profile `{name}`'s {key} {v:g} mm is {how} the {real:g} mm of "
+                                 f"the robot the dry run simulates: odometry gets {turns} wrong "
+                                 "by that factor, and the areas, headings and distances that end "
+                                 "the blocks with it")

@@ -31,5 +31,9 @@ def balance_growth(profile: P.Profile) -> float:
 
 def robot_facts() -> RobotFacts:
     from ..runtime.balancer import BalancerParams
+    from ..sim.params import PlantParams
 
-    return RobotFacts(balance_growth, LOOP_DELAY_MS, BalancerParams().exec_period_s * 1000.0)
+    plant = PlantParams()  # the robot `aek run` simulates unless told otherwise
+    return RobotFacts(balance_growth, LOOP_DELAY_MS, BalancerParams().exec_period_s * 1000.0,
+                      wheel_radius_mm=plant.wheel_radius * 1000.0,
+                      half_tread_mm=plant.tread * 500.0)

@@ -265,6 +265,12 @@ CASES = [
      "profile sim {\n  wheel_radius 40 mm\n  k_f -0.870303 -31.9978 -1.1566 0\n}\n" + STOP,
      5, 3,
      "profile sim {\n  wheel_radius 40 mm\n  k_f -0.870303 -31.9978 -1.1566 -1.673238\n}\n" + STOP),
+    ("L040",  # the EV3's 50 mm / 88 mm is 1.25 / 1.26 times the simulated robot: quiet
+     "profile ev3 {\n  wheel_radius 5 cm\n  half_tread 8.8 cm\n}\nprofile big extends ev3 {\n"
+     "  half_tread 88 cm\n}\n" + STOP,
+     8, 3,
+     "profile ev3 {\n  wheel_radius 5 cm\n  half_tread 8.8 cm\n}\nprofile big extends ev3 {\n"
+     "  half_tread 88 mm\n}\n" + STOP),
 ]
 
 
@@ -1122,6 +1128,13 @@ SILENT_MUTANTS = [
      "number-plain: profile sim: `-1.673238` -> `0.0` (0)"),
     ("L034", "out_2010.aek", ("-31.9978 -1.1566", "-31.9978 -0.5783"),
      "number-plain: profile sim: `-1.1566` -> `-0.5783` (x0.5)"),
+    # edits of the shared robot, courses/robot_2010.aek, run on the OUT course
+    ("L040", "out_2010.aek", ("  half_tread   70 mm", "  half_tread   70 cm"),
+     "unit: profile sim: `70 mm` -> `70 cm`"),
+    ("L040", "out_2010.aek", ("  wheel_radius 40 mm", "  wheel_radius 80 mm"),
+     "number-length: profile sim: `40 mm` -> `80 mm` (x2)"),
+    ("L040", "out_2010.aek", ("  half_tread   70 mm", "  half_tread   35 mm"),
+     "number-length: profile sim: `70 mm` -> `35 mm` (x0.5)"),
 ]
 
 
