@@ -77,6 +77,7 @@ def _report(args: argparse.Namespace, diags: list, sources: dict, files: int) ->
 
 def cmd_check(args: argparse.Namespace) -> int:
     with _first_imports():
+        from .common import map_places
         from .dsl.grammar import fast_parser
         from .dsl.load import load
 
@@ -84,7 +85,7 @@ def cmd_check(args: argparse.Namespace) -> int:
         # contextual parser is loaded when a text needs it (a keyword as a name, an error)
         fast_parser()
 
-    loaded = [load(p) for p in args.files]
+    loaded = [load(p, places=map_places) for p in args.files]
     sources = {path: text for item in loaded for path, text in item.sources.items()}
     unreadable = any(item.unreadable for item in loaded)
     for item in loaded:
@@ -114,6 +115,7 @@ def cmd_lint(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     with _first_imports():
+        from .common import map_places
         from .dsl.lint import ConfigError, LintConfig, find_config, lint_loaded, parse_config
         from .dsl.load import load
         from .run.mapfacts import facts_of
@@ -122,7 +124,7 @@ def cmd_lint(args: argparse.Namespace) -> int:
     diags, sources, unreadable = [], {}, False
     robot = robot_facts()
     for path in args.files:
-        item = load(path)
+        item = load(path, places=map_places)
         unreadable |= item.unreadable
         sources.update(item.sources)
         try:

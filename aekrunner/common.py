@@ -70,12 +70,26 @@ def refuse(item, args, message: str) -> None:
     to_stderr(message)
 
 
+def map_places(strategy, strategy_path: str):
+    """The places of the strategy's map (run/mapfacts.py), read only when a strategy names
+    them: `aek check` of a strategy that does not pays nothing for them."""
+    from .run.mapfacts import places_of
+
+    return places_of(strategy, strategy_path)
+
+
+def load_strategy(path: str, text: str | None = None, files=None):
+    """The strategy loaded as every command loads it: with its imports, and with the places of
+    its map when it names them (`map.garage`), which only this layer can read."""
+    from .dsl.load import load
+
+    return load(path, text, files, places=map_places)
+
+
 def load_runnable(path: str, args, command: str):
     """(Loaded, None), or (None, exit code) for a strategy with errors: the commands that run,
     draw or sweep a strategy refuse it, after printing its errors."""
-    from .dsl.load import load
-
-    item = load(path)
+    item = load_strategy(path)
     if not item.ok:
         if item.unreadable:
             refuse(item, args, f"aek {command}: cannot read {item.path}")

@@ -35,7 +35,9 @@ NAMED = {m.group(1): source for _, source in GOOD
 
 
 def load(where: str, source: str):
-    return _load(where, source, NAMED)
+    from aekrunner.common import map_places
+
+    return _load(where, source, NAMED, places=map_places)
 
 
 def test_docs_have_examples():

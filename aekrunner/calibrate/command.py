@@ -134,13 +134,13 @@ def _is_name(name: str) -> bool:
 
 def _plan(path: str):
     """(plan, 0), or (None, exit code) for a strategy that cannot be used."""
+    from ..common import load_strategy
     from ..dsl.compile import compile_plan
-    from ..dsl.load import load
     from ..dsl.render import render_text
 
-    item = load(path)
+    item = load_strategy(path)
     if not item.ok:
-        sys.stderr.write(render_text(item.diagnostics, {item.path: item.text or ""}) + "\n")
+        sys.stderr.write(render_text(item.diagnostics, item.sources) + "\n")
         to_stderr(f"aek calibrate: {item.path} has errors; fix them first (`aek check`)")
         return None, 2 if item.unreadable else 1
     assert item.checked is not None  # ok: it parsed

@@ -108,7 +108,14 @@ class Circle(Node):
     radius: "Value"
 
 
-Value = Annotated[Number | Ref | Point | Rect | Circle, Field(discriminator="kind")]
+class MapName(Node):
+    """``map.NAME``: a place of the strategy's map by its name (dsl/places.py)."""
+
+    kind: Literal["map_name"] = "map_name"
+    name: str
+
+
+Value = Annotated[Number | Ref | Point | Rect | Circle | MapName, Field(discriminator="kind")]
 
 
 # ---- branch targets -------------------------------------------------------
@@ -581,9 +588,13 @@ class CorrectionWithin(Node):
 
 
 class Correction(Node):
+    """A correction point; ``from_map``: its values and area come from the map's correction
+    table entry of the same name, and its own fields replace theirs."""
+
     kind: Literal["correction"] = "correction"
     name: str
     fields: tuple[CorrectionField | CorrectionWithin, ...]
+    from_map: bool = False
 
 
 class Import(Node):

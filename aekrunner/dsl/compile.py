@@ -16,6 +16,7 @@ from . import spec as S
 from . import text
 from .diagnostics import Reporter
 from .kinds import written_args
+from .places import Places
 from .scope import blocks as scoped_blocks
 from .scope import conditions, effective
 from .symbols import Values
@@ -126,6 +127,16 @@ class Compiler:
 
     def correction(self, c: A.Correction) -> P.Correction:
         kw: dict[str, Any] = {}
+        if c.from_map:  # the map's table entry first; the correction's own fields replace it
+            places = self.syms.places
+            assert isinstance(places, Places), "validated: the map is known"
+            entry = places.table[c.name]
+            kw["area"] = entry.within
+            for key in ("heading", "x", "y"):
+                if getattr(entry, key) is not None:
+                    kw[key] = P.Adjust(getattr(entry, key), False)
+                elif getattr(entry, "d" + key) is not None:
+                    kw[key] = P.Adjust(getattr(entry, "d" + key), True)
         for f in c.fields:
             if isinstance(f, A.CorrectionWithin):
                 kw["area"] = self.area(f.area)

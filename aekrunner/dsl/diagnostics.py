@@ -114,6 +114,8 @@ ERROR_CODES: dict[str, str] = {
     "E211": "a field given twice",
     "E212": "constant defined in terms of itself",
     "E213": "unknown profile field",
+    "E214": "a place, or a correction table point, that the map does not have",
+    "E215": "a map name in a strategy whose map is not known (no `course` line, or a broken map)",
     # values and units
     "E301": "a quantity of the wrong dimension",
     "E302": "the wrong kind of value (a number, a point or an area)",

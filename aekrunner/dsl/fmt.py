@@ -126,8 +126,10 @@ def correction_units(c: A.Correction, level: int) -> list[Unit]:
         else:
             parts.append(f"{f.key} {'by ' if f.relative else ''}{T.value(f.value)}")
     inner = "  ".join(parts)
-    return [Unit(level, f"correction {c.name} {{ {inner} }}" if parts else f"correction {c.name} {{ }}",
-                 _line(c))]
+    head = f"correction {c.name} from map" if c.from_map else f"correction {c.name}"
+    if c.from_map and not parts:
+        return [Unit(level, head, _line(c))]
+    return [Unit(level, f"{head} {{ {inner} }}" if parts else f"{head} {{ }}", _line(c))]
 
 
 def profile_units(p: A.Profile, level: int) -> list[Unit]:

@@ -16,6 +16,7 @@ from . import ast as A
 from .diagnostics import Diagnostic, Reporter, distinct, sort_key
 from .imports import has_imports, merge
 from .parse import MAX_BYTES, parse_text
+from .places import Places, PlaceSource, uses_map_names
 
 if TYPE_CHECKING:
     from .validate import Checked
@@ -33,6 +34,7 @@ class Loaded:
     checked: Checked | None = None  # when the file parsed; its strategy has the imports in place
     diagnostics: list[Diagnostic] = field(default_factory=list)
     imported: dict[str, str] = field(default_factory=dict)  # each imported file's path -> text
+    places: Places | str | None = None  # the map's named places, when the strategy uses them
 
     @property
     def sources(self) -> dict[str, str]:
@@ -119,10 +121,12 @@ def undecodable_span(path: str, data: bytes, start: int) -> A.Span:
                   start_byte=start, end_byte=start + 1)
 
 
-def load(path: str, text: str | None = None, files: Mapping[str, str] | None = None) -> Loaded:
+def load(path: str, text: str | None = None, files: Mapping[str, str] | None = None,
+         places: PlaceSource | None = None) -> Loaded:
     """Reads (unless ``text`` is given), parses and validates one strategy, with the libraries
     it imports (read from ``files``, path -> text, where it has them: a sweep's workers run what
-    the user had)."""
+    the user had), and the places of its map from ``places`` when it names them (the CLI passes
+    run/mapfacts.py's reader: the language package does not read maps)."""
     from .validate import validate
 
     name = "<stdin>" if path == "-" else path
@@ -139,7 +143,9 @@ def load(path: str, text: str | None = None, files: Mapping[str, str] | None = N
             merged = merge(strategy, name, _reader(files))
             strategy, loaded.imported = merged.strategy, merged.sources
             loaded.diagnostics.extend(merged.diagnostics)
-        checked = validate(strategy)
+        if "map" in text and uses_map_names(strategy):
+            loaded.places = places(strategy, name) if places is not None else None
+        checked = validate(strategy, loaded.places)
         loaded.checked = checked
         loaded.diagnostics.extend(checked.diagnostics)
         if loaded.imported:  # a library's own problems come from its own check and the merged one

@@ -98,7 +98,8 @@ def with_constants(loaded: Loaded, overrides: Mapping[str, str | float]) -> Load
                   if isinstance(item, A.Const) and item.name in new else item
                   for item in strategy.items)
     changed = strategy.model_copy(update={"items": items})
-    checked = validate(changed)
+    checked = validate(changed, loaded.places)
     parse_diags = [d for d in loaded.diagnostics if d.code.startswith(("E0", "E1"))]
     diags = sorted(parse_diags + list(checked.diagnostics), key=sort_key)
-    return Loaded(loaded.path, loaded.text, changed, checked, diags, imported=loaded.imported)
+    return Loaded(loaded.path, loaded.text, changed, checked, diags, imported=loaded.imported,
+                  places=loaded.places)

@@ -152,6 +152,10 @@ class BuildAst:
     def correction_decl(self, meta, name, *fields):
         return _c(A.Correction, span=self._s(meta), name=str(name), fields=tuple(fields))
 
+    def correction_from_map(self, meta, name, *fields):
+        return _c(A.Correction, span=self._s(meta), name=str(name), fields=tuple(fields),
+                  from_map=True)
+
     def correction_abs(self, meta, key, value):
         return _c(A.CorrectionField, span=self._s(meta), key=key, value=value, relative=False)
 
@@ -302,6 +306,10 @@ class BuildAst:
 
     def v_circle(self, meta, center, radius):
         return _c(A.Circle, span=self._s(meta), center=center, radius=radius)
+
+    def v_map(self, meta, name):
+        return _c(A.MapName, span=self._s(meta),
+                  name=_unquote(name) if name.type == "STRING" else str(name))
 
 
 def _too_deep(tree: Tree) -> tuple[Tree, str] | None:

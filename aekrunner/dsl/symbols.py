@@ -13,6 +13,7 @@ from typing import NamedTuple
 from ..field import CircleArea, RectArea
 from . import ast as A
 from .diagnostics import Reporter
+from .places import Places
 from .suggest import did_you_mean
 from .units import DIMENSION_WORDS, LIMITS, UNITS_OF, dimension, to_canonical, within_limit
 
@@ -47,6 +48,8 @@ class Symbols:
     observations: dict[str, A.DetectField] = field(default_factory=dict)
     light: A.Light | None = None
     const_values: dict[str, Resolved | None] = field(default_factory=dict)
+    # the map's named places (dsl/places.py), or why there are none; None: not asked for
+    places: Places | str | None = None
 
 
 class Values:
@@ -92,12 +95,33 @@ class Values:
             self.syms.const_values[name] = result
         return result
 
+    def place(self, v: A.MapName) -> Resolved | None:
+        """The map's place of that name: a point, or an area (the garage)."""
+        places = self.syms.places
+        if not isinstance(places, Places):
+            why = places if isinstance(places, str) else "no map is known here"
+            self.rep.fail("E215", v, f"`map.{v.name}` names a place of the map, but {why}",
+                          help="name the map with a `course` line (`course etrobo2010 out`) "
+                               "directly after `strategy`")
+            return None
+        if v.name in places.points:
+            return Pt(*places.points[v.name])
+        if v.name in places.areas:
+            return places.areas[v.name]
+        have = ", ".join(f"`{n}`" for n in places.names()[:12])
+        self.rep.fail("E214", v, f"the map `{places.map}` has no place `{v.name}` on the "
+                      f"{places.side.upper()} course",
+                      help=did_you_mean(v.name, places.names()) or f"its places are {have}")
+        return None
+
     def any(self, v: A.Value) -> Resolved | None:
         """A value of whatever kind it is (used for constants)."""
         if isinstance(v, A.Number):
             return self.number(v)
         if isinstance(v, A.Ref):
             return self.const(v)
+        if isinstance(v, A.MapName):
+            return self.place(v)
         if isinstance(v, A.Point):
             return self.point(v)
         return self.area(v)
@@ -131,6 +155,12 @@ class Values:
         ref = v if isinstance(v, A.Ref) else None
         num = v if isinstance(v, A.Number) else None  # past the else below: num or ref is set
         got: Resolved | None
+        if isinstance(v, A.MapName):
+            got = self.place(v)
+            if got is not None:
+                self.rep.fail("E302", v, f"{what} must be {_dims_words(dims)}, not "
+                              f"{KIND_WORDS[type(got)]}", detail=f"`map.{v.name}` is a place")
+            return None, dims[0]
         if num is not None:
             got = self.number(num)
             if got is None:
@@ -173,6 +203,13 @@ class Values:
                 return got
             self._kind_error(v, "a point `(x, y)`", got, v)
             return None
+        if isinstance(v, A.MapName):
+            got = self.place(v)
+            if got is None or isinstance(got, Pt):
+                return got
+            self.rep.fail("E302", v, f"expected a point `(x, y)`, found {KIND_WORDS[type(got)]}",
+                          detail=f"`map.{v.name}` is an area")
+            return None
         self.rep.fail("E302", v, "expected a point `(x, y)`, found "
                       f"{'a number' if isinstance(v, A.Number) else 'an area'}")
         return None
@@ -200,6 +237,14 @@ class Values:
             if got is None or isinstance(got, (RectArea, CircleArea)):
                 return got
             self._kind_error(v, "an area (`rect ...` or `circle ...`)", got, v)
+            return None
+        if isinstance(v, A.MapName):
+            got = self.place(v)
+            if got is None or isinstance(got, (RectArea, CircleArea)):
+                return got
+            self.rep.fail("E302", v, "expected an area: `rect (x, y) .. (x, y)` or `circle (x, y) "
+                          "r R`, found a point", detail=f"`map.{v.name}` is a point: "
+                          f"`circle map.{v.name} r 50 mm` is an area around it")
             return None
         self.rep.fail("E302", v, "expected an area: `rect (x, y) .. (x, y)` or `circle (x, y) r R`, found "
                       f"{'a number' if isinstance(v, A.Number) else 'a point'}")

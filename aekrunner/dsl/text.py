@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import re
+
 from . import ast as A
 from .kinds import written_args
+
+IDENTIFIER = re.compile(r"(?!\d)\w+")  # the grammar's IDENT: a map name written bare
 
 
 def value(v: A.Value) -> str:
@@ -15,6 +19,8 @@ def value(v: A.Value) -> str:
         return f"({value(v.x)}, {value(v.y)})"
     if isinstance(v, A.Rect):
         return f"rect {value(v.a)} .. {value(v.b)}"
+    if isinstance(v, A.MapName):
+        return f"map.{v.name}" if IDENTIFIER.fullmatch(v.name) else f"map.{quote(v.name)}"
     return f"circle {value(v.center)} r {value(v.radius)}"
 
 

@@ -13,6 +13,7 @@ from . import ast as A
 from . import spec as S
 from .diagnostics import Diagnostic, Reporter
 from .kinds import METHODS, method_syntax, written_args
+from .places import Places, TableEntry
 from .scope import DEFAULTABLE, METHOD_FIELDS, REPEATABLE, later_defaults, scoped
 from .suggest import did_you_mean
 from .symbols import Symbols, Values
@@ -299,6 +300,9 @@ class Validator:
                 self.rep.fail("E401", seen["gray"].value, "gray must read between white and black")
 
     def check_correction(self, c: A.Correction) -> None:
+        entry = self.table_entry(c) if c.from_map else None
+        if c.from_map and entry is None:
+            return  # reported: no map, or no such point in its table
         seen: dict[str, A.Node] = {}
         for f in c.fields:
             if isinstance(f, A.CorrectionWithin):
@@ -308,12 +312,35 @@ class Validator:
                 self._once(seen, f.key, f, f"`{f.key}`")
                 dim = "angle" if f.key == "heading" else "length"
                 self.values.scalar(f.value, dim, f"`{f.key}`")
-        if "within" not in seen:
+        given = set(seen)
+        if entry is not None:  # what the map's table gives counts as given; own fields replace it
+            given |= {"within"} | {k for k in ("heading", "x", "y")
+                                   if getattr(entry, k) is not None or getattr(entry, "d" + k) is not None}
+        if "within" not in given:
             self.rep.fail("E504", c, f"correction point `{c.name}` needs `within AREA`: "
                           "the place where it applies")
-        if not seen.keys() - {"within"}:
+        if not given - {"within"}:
             self.rep.fail("E504", c, f"correction point `{c.name}` sets nothing: "
                           "give `heading`, `x` or `y`")
+
+    def table_entry(self, c: A.Correction) -> TableEntry | None:
+        """The map's correction table entry that `correction NAME from map` takes, reported
+        when there is no map or no such entry."""
+        places = self.syms.places
+        if not isinstance(places, Places):
+            why = places if isinstance(places, str) else "no map is known here"
+            self.rep.fail("E215", c, f"correction point `{c.name}` takes its values from the map, "
+                          f"but {why}", help="name the map with a `course` line directly after "
+                                             "`strategy`")
+            return None
+        entry = places.table.get(c.name)
+        if entry is None:
+            names = sorted(places.table)
+            self.rep.fail("E214", c, f"the map `{places.map}`'s correction table has no point "
+                          f"`{c.name}` on the {places.side.upper()} course",
+                          help=did_you_mean(c.name, names)
+                          or f"its points are {', '.join(f'`{n}`' for n in names)}")
+        return entry
 
     def check_defaults(self, d: A.Defaults, sec: A.Section | None = None) -> None:
         for f in d.fields:
@@ -598,8 +625,11 @@ CHECK_ITEM: dict[str, Callable] = {
 }
 
 
-def validate(strategy: A.Strategy) -> Checked:
+def validate(strategy: A.Strategy, places: Places | str | None = None) -> Checked:
+    """The strategy checked; ``places``: its map's named places, or why there are none (only
+    needed by a strategy that uses them, dsl/places.py)."""
     v = Validator(strategy)
+    v.syms.places = places
     v.declare()
     v.check()
     return Checked(strategy, v.syms, v.rep.diagnostics)

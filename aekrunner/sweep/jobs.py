@@ -87,12 +87,12 @@ def loaded_for(spec: Spec, constants: tuple[tuple[str, str], ...] = ()) -> Loade
     key = (spec.key, constants)
     item = _loaded.get(key)
     if item is None:
-        from ..dsl.load import load
+        from ..common import load_strategy
         from ..dsl.override import with_constants
 
         base = _loaded.get((spec.key, ()))
         if base is None:
-            base = _loaded[(spec.key, ())] = load(spec.path, spec.text, dict(spec.imports))
+            base = _loaded[(spec.key, ())] = load_strategy(spec.path, spec.text, dict(spec.imports))
         item = _loaded[key] = with_constants(base, dict(constants)) if constants else base
     return item
 

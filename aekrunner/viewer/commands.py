@@ -102,11 +102,11 @@ def _trust_recorded_strategy(target: Path, run, path: str) -> None:
     """A run directory may come from someone else, and its summary.json may name any file: the
     strategy it names is shown with its errors only when it is the run's own (the same text) or
     still a clean strategy; otherwise not a line of it is printed."""
-    from ..dsl.load import load
+    from ..common import load_strategy
 
     if _digest(path) == run.summary.get("strategy_sha256"):
         return
-    loaded = load(path)
+    loaded = load_strategy(path)
     if loaded.text is not None and not loaded.ok:
         raise ViewError(f"{target}/summary.json names {path}, which is not the run's strategy "
                         "(it has changed since the run) and has errors now; check it with "

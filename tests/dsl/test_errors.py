@@ -243,3 +243,23 @@ def test_an_import_of_a_strategy_is_E705(tmp_path):
 def test_a_section_in_a_library_is_E706(tmp_path):
     (tmp_path / "l.aek").write_text('library "l"\n' + _BODY, encoding="utf-8")
     assert [d.code for d in load(str(tmp_path / "l.aek")).diagnostics] == ["E706"]
+
+
+# ---- the map's names: each needs the map, read through the CLI's layer -----------------------
+
+
+@triggers("E214")
+def test_a_place_the_map_does_not_have_is_E214():
+    from aekrunner.common import load_strategy
+
+    text = 'strategy "s"\ncourse etrobo2010 out\nconst A = map.lop\n' + _BODY
+    (d,) = load_strategy("s.aek", text).diagnostics
+    assert (d.code, d.span.line, d.help) == ("E214", 3, "did you mean `loop`?")
+
+
+@triggers("E215")
+def test_a_map_name_without_a_course_line_is_E215():
+    from aekrunner.common import load_strategy
+
+    (d,) = load_strategy("s.aek", 'strategy "s"\nconst A = map.loop\n' + _BODY).diagnostics
+    assert d.code == "E215" and "no `course` line" in d.summary
