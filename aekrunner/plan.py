@@ -19,6 +19,7 @@ from typing import ClassVar
 # the plan's areas are the field's (explicit re-exports)
 from .field import Area as Area
 from .field import CircleArea as CircleArea
+from .field import PolygonArea as PolygonArea
 from .field import RectArea as RectArea
 
 FINISH = -1

@@ -93,11 +93,23 @@ class Point(Node):
 
 
 class Rect(Node):
-    """A rectangle given by two opposite corners."""
+    """A rectangle given by two opposite corners; ``rotated``: turned by that angle about its
+    centre (counter-clockwise)."""
 
     kind: Literal["rect"] = "rect"
     a: "Value"
     b: "Value"
+    rotated: "Value | None" = None
+
+
+class Along(Node):
+    """``along A .. B wide W``: the band of the course's line from A to B (progress along the
+    line from the start, or points whose nearest place on the line counts), W across."""
+
+    kind: Literal["along"] = "along"
+    start: "Value"
+    end: "Value"
+    wide: "Value | None" = None
 
 
 class Circle(Node):
@@ -115,7 +127,7 @@ class MapName(Node):
     name: str
 
 
-Value = Annotated[Number | Ref | Point | Rect | Circle | MapName, Field(discriminator="kind")]
+Value = Annotated[Number | Ref | Point | Rect | Circle | Along | MapName, Field(discriminator="kind")]
 
 
 # ---- branch targets -------------------------------------------------------

@@ -13,7 +13,7 @@ import math
 from collections.abc import Iterator
 from dataclasses import dataclass
 
-from ..field import Area, CircleArea, RectArea
+from ..field import Area, CircleArea, PolygonArea, RectArea
 
 Stretch = tuple[float, float]  # (progress where the line enters an area, progress where it leaves)
 Piece = tuple[float, float, float, float, float, float]  # (p0, x0, y0, p1, x1, y1): one straight piece
@@ -50,10 +50,68 @@ class CourseLine:
                 return x0 + t * (x1 - x0), y0 + t * (y1 - y0)
         return self.points[-1][1], self.points[-1][2]
 
+    def progress_of(self, x: float, y: float) -> float:
+        """The progress of the line's point nearest to (x, y)."""
+        best, at = math.inf, 0.0
+        for p0, x0, y0, p1, x1, y1 in self.segments():
+            dx, dy = x1 - x0, y1 - y0
+            t = min(max(((x - x0) * dx + (y - y0) * dy) / (dx * dx + dy * dy), 0.0), 1.0)
+            d = math.hypot(x0 + t * dx - x, y0 + t * dy - y)
+            if d < best:
+                best, at = d, p0 + t * (p1 - p0)
+        return at
 
-def _bounds(a: RectArea, grow: float) -> tuple[float, float, float, float]:
+    def band(self, start: float, end: float, wide: float) -> PolygonArea:
+        """The stretch of the line from progress ``start`` to ``end`` (start < end), ``wide`` mm
+        across it: its points offset half of that to either side, one side out, the other back."""
+        inner = [(x, y) for p, x, y in self.points if start < p < end]
+        path = [self.point_at(start), *inner, self.point_at(end)]
+        left, right = [], []
+        for k, (x, y) in enumerate(path):
+            ax, ay = path[max(k - 1, 0)]
+            bx, by = path[min(k + 1, len(path) - 1)]
+            length = math.hypot(bx - ax, by - ay) or 1.0
+            nx, ny = -(by - ay) / length * wide / 2, (bx - ax) / length * wide / 2
+            left.append((x + nx, y + ny))
+            right.append((x - nx, y - ny))
+        return PolygonArea(tuple(left + right[::-1]))
+
+
+def _bounds(a: RectArea | PolygonArea, grow: float) -> tuple[float, float, float, float]:
+    if isinstance(a, PolygonArea):
+        xmin, ymin, xmax, ymax = a.bounds()
+        return xmin - grow, ymin - grow, xmax + grow, ymax + grow
     return (min(a.x1, a.x2) - grow, min(a.y1, a.y2) - grow,
             max(a.x1, a.x2) + grow, max(a.y1, a.y2) + grow)
+
+
+POLYGON_STEP_MM = 2.0  # the sampling of a segment against a polygon: 2 mm, under the grow margins
+
+
+def _to_polygon(x: float, y: float, a: PolygonArea) -> float:
+    """The distance from (x, y) to a polygon (0 inside)."""
+    if a.contains(x, y):
+        return 0.0
+    best = math.inf
+    for (px, py), (qx, qy) in zip(a.points, a.points[1:] + a.points[:1]):
+        dx, dy = qx - px, qy - py
+        t = min(max(((x - px) * dx + (y - py) * dy) / ((dx * dx + dy * dy) or 1.0), 0.0), 1.0)
+        best = min(best, math.hypot(px + t * dx - x, py + t * dy - y))
+    return best
+
+
+def _clip_polygon(seg: Piece, a: PolygonArea, grow: float) -> tuple[float, float] | None:
+    """The part (t0, t1) of a segment within ``grow`` of a polygon, sampled every
+    POLYGON_STEP_MM (a band along a curved line has no closed form worth its code), or None;
+    from its first point in to its last."""
+    _, x0, y0, _, x1, y1 = seg
+    box = _bounds(a, grow)
+    if max(x0, x1) < box[0] or min(x0, x1) > box[2] or max(y0, y1) < box[1] or min(y0, y1) > box[3]:
+        return None
+    n = max(int(math.hypot(x1 - x0, y1 - y0) / POLYGON_STEP_MM), 1)
+    inside = [k / n for k in range(n + 1)
+              if _to_polygon(x0 + k / n * (x1 - x0), y0 + k / n * (y1 - y0), a) <= grow]
+    return (inside[0], inside[-1]) if inside else None
 
 
 def _clip_rect(seg: Piece, box: tuple[float, float, float, float]) -> tuple[float, float] | None:
@@ -93,7 +151,9 @@ def stretches(line: CourseLine, area: Area, grow_mm: float = 0.0) -> list[Stretc
     out: list[Stretch] = []
     box = _bounds(area, grow_mm) if isinstance(area, RectArea) else None
     for seg in line.segments():
-        if box is not None:
+        if isinstance(area, PolygonArea):
+            part = _clip_polygon(seg, area, grow_mm)
+        elif box is not None:
             part = _clip_rect(seg, box)
         else:
             assert isinstance(area, CircleArea)
@@ -122,6 +182,8 @@ def _to_area(x: float, y: float, area: Area) -> float:
     """The distance from (x, y) to the area (0 inside)."""
     if isinstance(area, CircleArea):
         return max(math.hypot(x - area.cx, y - area.cy) - area.r, 0.0)
+    if isinstance(area, PolygonArea):
+        return _to_polygon(x, y, area)
     xmin, ymin, xmax, ymax = _bounds(area, 0.0)
     return math.hypot(max(xmin - x, 0.0, x - xmax), max(ymin - y, 0.0, y - ymax))
 
@@ -136,6 +198,8 @@ def _candidates(seg: Piece, area: Area) -> Iterator[tuple[float, float, float, f
     yield _to_area(x1, y1, area), 1.0, x1, y1
     if isinstance(area, CircleArea):
         corners = [(area.cx, area.cy)]
+    elif isinstance(area, PolygonArea):
+        corners = list(area.points)
     else:
         xmin, ymin, xmax, ymax = _bounds(area, 0.0)
         corners = [(xmin, ymin), (xmin, ymax), (xmax, ymin), (xmax, ymax)]

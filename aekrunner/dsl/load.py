@@ -143,7 +143,7 @@ def load(path: str, text: str | None = None, files: Mapping[str, str] | None = N
             merged = merge(strategy, name, _reader(files))
             strategy, loaded.imported = merged.strategy, merged.sources
             loaded.diagnostics.extend(merged.diagnostics)
-        if "map" in text and uses_map_names(strategy):
+        if ("map" in text or "along" in text) and uses_map_names(strategy):
             loaded.places = places(strategy, name) if places is not None else None
         checked = validate(strategy, loaded.places)
         loaded.checked = checked

@@ -304,6 +304,12 @@ class BuildAst:
     def v_rect(self, meta, a, b):
         return _c(A.Rect, span=self._s(meta), a=a, b=b)
 
+    def v_rotated_rect(self, meta, a, b, angle):
+        return _c(A.Rect, span=self._s(meta), a=a, b=b, rotated=angle)
+
+    def v_along(self, meta, start, end, wide=None):
+        return _c(A.Along, span=self._s(meta), start=start, end=end, wide=wide)
+
     def v_circle(self, meta, center, radius):
         return _c(A.Circle, span=self._s(meta), center=center, radius=radius)
 

@@ -15,6 +15,7 @@ from dataclasses import dataclass, field
 
 from ..field import Area
 from . import ast as A
+from .courseline import CourseLine
 
 
 @dataclass(frozen=True)
@@ -38,6 +39,7 @@ class Places:
 
     map: str
     side: str
+    line: CourseLine | None = None  # the course's line, for `along` areas
     points: dict[str, tuple[float, float]] = field(default_factory=dict)
     areas: dict[str, Area] = field(default_factory=dict)
     what: dict[str, str] = field(default_factory=dict)
@@ -57,4 +59,4 @@ def uses_map_names(strategy: A.Strategy) -> bool:
     for item in strategy.items:
         if isinstance(item, A.Correction) and item.from_map:
             return True
-    return any(isinstance(node, A.MapName) for node in strategy.walk())
+    return any(isinstance(node, (A.MapName, A.Along)) for node in strategy.walk())

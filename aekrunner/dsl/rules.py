@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from typing import TypeVar
 
 from .. import plan as P
-from ..field import Area, area_within
+from ..field import Area, PolygonArea, area_within
 from . import ast as A
 from . import text as T
 from .courseline import CourseLine, nearest, stretches
@@ -199,6 +199,9 @@ def area_misses_target(ctx: LintContext) -> Iterator[Finding]:
 def _area_points(a) -> list[Pt]:
     if isinstance(a, RectArea):
         return [Pt(a.x1, a.y1), Pt(a.x2, a.y2)]
+    if isinstance(a, PolygonArea):
+        xmin, ymin, xmax, ymax = a.bounds()
+        return [Pt(xmin, ymin), Pt(xmax, ymax)]
     return [Pt(a.cx - a.r, a.cy - a.r), Pt(a.cx + a.r, a.cy + a.r)]
 
 
@@ -1357,6 +1360,8 @@ def _box(a: P.Area) -> tuple[float, float, float, float, float]:
     """(x1, y1, x2, y2, radius): a rectangle with radius 0, or a disc's centre and radius."""
     if isinstance(a, P.RectArea):
         return min(a.x1, a.x2), min(a.y1, a.y2), max(a.x1, a.x2), max(a.y1, a.y2), 0.0
+    if isinstance(a, P.PolygonArea):  # its bounding box: the gap to it is then at most the true one
+        return (*a.bounds(), 0.0)
     return a.cx, a.cy, a.cx, a.cy, a.r
 
 

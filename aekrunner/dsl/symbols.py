@@ -10,7 +10,7 @@ import math
 from dataclasses import dataclass, field
 from typing import NamedTuple
 
-from ..field import CircleArea, RectArea
+from ..field import CircleArea, PolygonArea, RectArea, turned_rect
 from . import ast as A
 from .diagnostics import Reporter
 from .places import Places
@@ -32,8 +32,10 @@ class Pt(NamedTuple):
     y: float
 
 
-Resolved = Scalar | Pt | RectArea | CircleArea
-KIND_WORDS = {Scalar: "a number", Pt: "a point", RectArea: "an area", CircleArea: "an area"}
+Resolved = Scalar | Pt | RectArea | CircleArea | PolygonArea
+KIND_WORDS = {Scalar: "a number", Pt: "a point", RectArea: "an area", CircleArea: "an area",
+              PolygonArea: "an area"}
+ALONG_WIDE_MM = 200.0  # `along` without `wide`: 100 mm either side of the line
 
 
 @dataclass
@@ -214,7 +216,7 @@ class Values:
                       f"{'a number' if isinstance(v, A.Number) else 'an area'}")
         return None
 
-    def area(self, v: A.Value) -> RectArea | CircleArea | None:
+    def area(self, v: A.Value) -> RectArea | CircleArea | PolygonArea | None:
         if isinstance(v, A.Rect):
             a, b = self.point(v.a), self.point(v.b)
             if a is None or b is None:
@@ -222,7 +224,12 @@ class Values:
             if a.x == b.x or a.y == b.y:
                 self.rep.fail("E401", v, "this rectangle has no area: its corners share an x or a y")
                 return None
+            if v.rotated is not None:
+                angle = self.scalar(v.rotated, "angle", "the rectangle's rotation")
+                return None if angle is None else turned_rect(RectArea(a.x, a.y, b.x, b.y), angle)
             return RectArea(a.x, a.y, b.x, b.y)
+        if isinstance(v, A.Along):
+            return self.along(v)
         if isinstance(v, A.Circle):
             c = self.point(v.center)
             r = self.scalar(v.radius, "length", "the radius")
@@ -234,13 +241,13 @@ class Values:
             return CircleArea(c.x, c.y, r)
         if isinstance(v, A.Ref):
             got = self.const(v)
-            if got is None or isinstance(got, (RectArea, CircleArea)):
+            if got is None or isinstance(got, (RectArea, CircleArea, PolygonArea)):
                 return got
             self._kind_error(v, "an area (`rect ...` or `circle ...`)", got, v)
             return None
         if isinstance(v, A.MapName):
             got = self.place(v)
-            if got is None or isinstance(got, (RectArea, CircleArea)):
+            if got is None or isinstance(got, (RectArea, CircleArea, PolygonArea)):
                 return got
             self.rep.fail("E302", v, "expected an area: `rect (x, y) .. (x, y)` or `circle (x, y) "
                           "r R`, found a point", detail=f"`map.{v.name}` is a point: "
@@ -249,6 +256,40 @@ class Values:
         self.rep.fail("E302", v, "expected an area: `rect (x, y) .. (x, y)` or `circle (x, y) r R`, found "
                       f"{'a number' if isinstance(v, A.Number) else 'a point'}")
         return None
+
+    def along(self, v: A.Along) -> PolygonArea | None:
+        """The band of the course's line that ``along A .. B wide W`` names."""
+        places = self.syms.places
+        line = places.line if isinstance(places, Places) else None
+        if line is None:
+            why = places if isinstance(places, str) else "no map is known here"
+            self.rep.fail("E215", v, f"`along` follows the course's line, but {why}",
+                          help="name the map with a `course` line (`course etrobo2010 out`) "
+                               "directly after `strategy`")
+            return None
+        start, end = self._progress(line, v.start), self._progress(line, v.end)
+        wide = self.scalar(v.wide, "length", "`wide`") if v.wide is not None else ALONG_WIDE_MM
+        if start is None or end is None or wide is None:
+            return None
+        if wide <= 0:
+            self.rep.fail("E401", v.wide or v, "`wide` must be above 0")
+            return None
+        first, last = line.points[0][0], line.points[-1][0]
+        if not first <= start < end <= last:
+            self.rep.fail("E401", v, f"`along` runs from {start:g} mm to {end:g} mm of the line, "
+                          f"which has {first:g} mm to {last:g} mm",
+                          help="give the start first, both on the line (the lap's length is "
+                               f"{last - first:g} mm)")
+            return None
+        return line.band(start, end, wide)
+
+    def _progress(self, line, v: A.Value) -> float | None:
+        """A length along the line, or a point's nearest place on it, as progress."""
+        if isinstance(v, (A.Point, A.MapName)) or (
+                isinstance(v, A.Ref) and isinstance(self.const(v), Pt)):
+            p = self.point(v)
+            return None if p is None else line.progress_of(p.x, p.y)
+        return self.scalar(v, "length", "a place along the line")
 
     def preset(self, v: A.Value, choices: tuple[str, ...], what: str) -> str | None:
         """A bare word chosen from ``choices`` (``drive balance``)."""

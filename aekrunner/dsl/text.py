@@ -18,7 +18,11 @@ def value(v: A.Value) -> str:
     if isinstance(v, A.Point):
         return f"({value(v.x)}, {value(v.y)})"
     if isinstance(v, A.Rect):
-        return f"rect {value(v.a)} .. {value(v.b)}"
+        turned = f" rotated {value(v.rotated)}" if v.rotated is not None else ""
+        return f"rect {value(v.a)} .. {value(v.b)}{turned}"
+    if isinstance(v, A.Along):
+        wide = f" wide {value(v.wide)}" if v.wide is not None else ""
+        return f"along {value(v.start)} .. {value(v.end)}{wide}"
     if isinstance(v, A.MapName):
         return f"map.{v.name}" if IDENTIFIER.fullmatch(v.name) else f"map.{quote(v.name)}"
     return f"circle {value(v.center)} r {value(v.radius)}"

@@ -122,4 +122,6 @@ def places_in(cmap, side: str) -> Places:
                   else RectArea(w.min[0], w.min[1], w.max[0], w.max[1]))
         table[c.name] = TableEntry(within=within, heading=c.heading_deg, x=c.x_mm, y=c.y_mm,
                                    dheading=c.dheading_deg, dx=c.dx_mm, dy=c.dy_mm)
-    return Places(map=cmap.name, side=side, points=points, areas=areas, what=what, table=table)
+    line = course_line(course) if course is not None else None
+    return Places(map=cmap.name, side=side, line=line, points=points, areas=areas, what=what,
+                  table=table)

@@ -13,6 +13,9 @@ def _area(f: Frame, area: P.Area, cls: str, **kw) -> str:
     if isinstance(area, P.CircleArea):
         u, v = f.xy(area.cx, area.cy)
         return f'<circle class="{cls}"{attrs(cx=u, cy=v, r=num(area.r), **kw)}/>'
+    if isinstance(area, P.PolygonArea):
+        corners = " ".join(f"{u},{v}" for u, v in (f.xy(x, y) for x, y in area.points))
+        return f'<polygon class="{cls}"{attrs(points=corners, **kw)}/>'
     x1, y1, x2, y2 = area.x1, area.y1, area.x2, area.y2
     u, v = f.xy(min(x1, x2), max(y1, y2))
     box = attrs(x=u, y=v, width=num(abs(x2 - x1)), height=num(abs(y2 - y1)), **kw)
@@ -23,6 +26,9 @@ def _anchor(area: P.Area) -> tuple[float, float]:
     """Where an area's name goes: just above its top-left corner."""
     if isinstance(area, P.CircleArea):
         return area.cx - area.r, area.cy + area.r + 15
+    if isinstance(area, P.PolygonArea):
+        xmin, _, _, ymax = area.bounds()
+        return xmin, ymax + 15
     return min(area.x1, area.x2), max(area.y1, area.y2) + 15
 
 
