@@ -71,11 +71,21 @@ def refuse(item, args, message: str) -> None:
 
 
 def map_places(strategy, strategy_path: str):
-    """The places of the strategy's map (run/mapfacts.py), read only when a strategy names
-    them: `aek check` of a strategy that does not pays nothing for them."""
-    from .run.mapfacts import places_of
+    """The named places of the course the strategy runs, for `map.NAME`, `along` and
+    `correction NAME from map` (dsl/places.py), or why there are none; read only when a strategy
+    names them, so that `aek check` of one that does not pays nothing. A map that cannot be
+    loaded is reported by check itself (E601..E609); here it only says that the names cannot be
+    looked up."""
+    from .run.places import places_in
 
-    return places_of(strategy, strategy_path)
+    ref = map_ref(strategy, strategy_path) if strategy.course is not None else None
+    if ref is None:
+        return "the strategy names no map: no `course` line"
+    try:
+        cmap = ref.load()
+    except MapLoadError:
+        return f"the map `{strategy.course.map}` cannot be loaded (see its errors)"
+    return places_in(cmap, strategy.course.side)
 
 
 def load_strategy(path: str, text: str | None = None, files=None):
@@ -84,6 +94,15 @@ def load_strategy(path: str, text: str | None = None, files=None):
     from .dsl.load import load
 
     return load(path, text, files, places=map_places)
+
+
+def _register_places() -> None:
+    from .dsl.places import register
+
+    register(map_places)
+
+
+_register_places()  # every strategy the tool loads finds its map's names (dsl/places.py)
 
 
 def load_runnable(path: str, args, command: str):

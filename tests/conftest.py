@@ -8,6 +8,8 @@ import subprocess
 
 import pytest
 
+import aekrunner.common  # noqa: F401  # registers the map's places with the language (dsl/places.py)
+
 NO_DAC = "-dac_override,-dac_read_search"  # the capabilities that let root read a mode-000 file
 
 

@@ -16,7 +16,7 @@ from . import ast as A
 from .diagnostics import Diagnostic, Reporter, distinct, sort_key
 from .imports import has_imports, merge
 from .parse import MAX_BYTES, parse_text
-from .places import Places, PlaceSource, uses_map_names
+from .places import Places, PlaceSource, registered, uses_map_names
 
 if TYPE_CHECKING:
     from .validate import Checked
@@ -144,7 +144,8 @@ def load(path: str, text: str | None = None, files: Mapping[str, str] | None = N
             strategy, loaded.imported = merged.strategy, merged.sources
             loaded.diagnostics.extend(merged.diagnostics)
         if ("map" in text or "along" in text) and uses_map_names(strategy):
-            loaded.places = places(strategy, name) if places is not None else None
+            source = places or registered()
+            loaded.places = source(strategy, name) if source is not None else None
         checked = validate(strategy, loaded.places)
         loaded.checked = checked
         loaded.diagnostics.extend(checked.diagnostics)

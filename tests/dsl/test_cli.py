@@ -129,7 +129,9 @@ def test_ast_command_round_trips_through_the_model():
 
 def test_schema_lists_every_node():
     schema = json.loads(aek("schema").stdout)
-    assert {"Block", "Decision", "StepCond", "Span"} <= set(schema["$defs"])
+    assert {"Block", "Decision", "StepCond", "Span", "Import", "MapName", "Along"} <= set(schema["$defs"])
+    assert {"to", "over"} <= set(schema["$defs"]["SpeedField"]["properties"])  # a ramp
+    assert "rotated" in schema["$defs"]["Rect"]["properties"]
 
 
 def test_run_of_a_missing_file_says_it_cannot_be_read():

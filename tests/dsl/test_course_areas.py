@@ -66,7 +66,7 @@ def test_a_rotated_rect_in_the_plan_is_the_turned_rectangle():
 
 def _line():
     from aekrunner.common import MapRef
-    from aekrunner.run.mapfacts import course_line
+    from aekrunner.run.places import course_line
 
     return course_line(MapRef("etrobo2010").load().line_of("out"))
 

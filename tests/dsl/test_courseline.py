@@ -11,7 +11,8 @@ from hypothesis import strategies as st
 
 from aekrunner.dsl.courseline import CourseLine, nearest, stretches
 from aekrunner.field import CircleArea, RectArea
-from aekrunner.run.mapfacts import course_line, facts_of
+from aekrunner.run.mapfacts import facts_of
+from aekrunner.run.places import course_line
 from aekrunner.sim import maps
 
 MAP = maps.builtin_map("etrobo2010")

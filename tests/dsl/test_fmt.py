@@ -57,8 +57,14 @@ def points(v):
     return st.builds(A.Point, span=st.just(SP), x=v, y=v)
 
 
-values = st.recursive(scalars, lambda v: points(v)
-                      | st.builds(A.Rect, span=st.just(SP), a=v, b=v)
+map_names = st.builds(A.MapName, span=st.just(SP), name=names.filter(bool))
+# a rectangle's corners and a stretch's ends are never areas (the grammar has it so)
+corners = points(scalars) | refs | map_names
+values = st.recursive(scalars | map_names, lambda v: points(v)
+                      | st.builds(A.Rect, span=st.just(SP), a=corners, b=corners,
+                                  rotated=st.none() | v)
+                      | st.builds(A.Along, span=st.just(SP), start=corners | numbers,
+                                  end=corners | numbers, wide=st.none() | v)
                       | st.builds(A.Circle, span=st.just(SP), center=v, radius=v), max_leaves=6)
 targets = st.one_of(
     st.builds(A.SectionTarget, span=st.just(SP), section=idents),
