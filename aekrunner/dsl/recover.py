@@ -738,6 +738,11 @@ class _Run:
         if prev is not None and prev.type == "ABORT" and tok.type == "IDENT" and "STRING" in acc:
             arrow = "-> " if len(recent) > 1 and recent[-2] == "->" else ""
             return f'an abort reason is quoted: `{arrow}abort "{hints.abort_reason(self.text, tok)[0]}"`'
+        if prev is not None and prev.type in ("MAP", "ALONG") and bool(recent) and recent[-1] is prev:
+            what = ("one of the map's places (`map.garage`)" if prev.type == "MAP"
+                    else "a stretch of the line (`along 2.4 m .. 2.6 m`)")
+            return (f"where a value goes, `{prev}` starts {what}, so a constant named `{prev}` "
+                    f"cannot be used there: rename the constant")
         if tok.type == "COMMA" and (number := hints.decimal_comma(self.text, prev, tok)):
             return f"the decimal point is `.`: write `{number}`"
         if self.ident.fullmatch(str(tok)) and kind != "insert":

@@ -128,3 +128,15 @@ def test_a_run_drives_to_the_named_place(tmp_path):
     assert item.ok, item.diagnostics
     run = dry_run(item, seed=1, time_limit_s=5)
     assert run.summary["result"] == "finished"
+
+
+@pytest.mark.parametrize("word", ["map", "along"])
+def test_a_constant_named_like_the_new_value_words_is_told_to_be_renamed(word):
+    """`map` and `along` start a value: a constant of that name, valid before they existed, can
+    no longer stand as a value, and the error says exactly what to change."""
+    text = (f'strategy "s"\nconst {word} = 30\nsection s {{\n  block "a" straight {{\n'
+            f"    speed {word}\n    until distance 10 mm -> finish\n  }}\n}}\n")
+    first = load_strategy("s.aek", text).diagnostics[0]
+    assert first.code == "E101" and first.span.line == 6
+    assert first.help is not None and f"a constant named `{word}` cannot be used there: " \
+        "rename the constant" in first.help
