@@ -76,16 +76,42 @@ def map_places(strategy, strategy_path: str):
     names them, so that `aek check` of one that does not pays nothing. A map that cannot be
     loaded is reported by check itself (E601..E609); here it only says that the names cannot be
     looked up."""
-    from .run.places import places_in
+    from .placecache import cached_places
 
     ref = map_ref(strategy, strategy_path) if strategy.course is not None else None
     if ref is None:
         return "the strategy names no map: no `course` line"
+    side = strategy.course.side
+
+    def build():
+        from .run.places import places_in
+
+        return places_in(ref.load(), side)
+
     try:
-        cmap = ref.load()
+        if ref.escapes():
+            ref.load()  # refused (E609): no place of it is read
+        return cached_places(_map_file(ref), side, build)
     except MapLoadError:
         return f"the map `{strategy.course.map}` cannot be loaded (see its errors)"
-    return places_in(cmap, strategy.course.side)
+
+
+def _map_file(ref: MapRef) -> Path | None:
+    """The file a map reference reads: a built-in map's in the package (found without importing
+    the simulator), or the map file; None when there is no such file (the load says why)."""
+    path = ref.file()
+    if path is None:
+        import importlib.util
+
+        from .mapdiag import builtin_names
+
+        if ref.name not in builtin_names():
+            return None
+        spec = importlib.util.find_spec("aekrunner.sim")
+        folders = list(spec.submodule_search_locations or []) if spec is not None else []
+        path = next((Path(f) / "maps" / f"{ref.name}.toml" for f in folders
+                     if (Path(f) / "maps" / f"{ref.name}.toml").is_file()), None)
+    return path if path is not None and path.is_file() else None
 
 
 def load_strategy(path: str, text: str | None = None, files=None):

@@ -95,7 +95,7 @@ def test_edited_strategies_parse_or_fail_as_with_lark(name, data):
 
 PROBE = """
 import json, sys
-from aekrunner.dsl.load import load
+from aekrunner.common import load_strategy as load  # as the commands load: with the map's places
 ok = load(sys.argv[1]).ok
 print(json.dumps({"ok": ok, "lark": "lark" in sys.modules}))
 """

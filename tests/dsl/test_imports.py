@@ -338,3 +338,13 @@ def test_a_chain_twenty_deep_is_followed_to_its_end(tmp_path):
     assert loaded.ok, loaded.diagnostics
     assert sorted(loaded.checked.symbols.consts) == sorted(f"C{i}" for i in range(20))
     assert len(loaded.imported) == 20
+
+
+def test_graph_and_ast_follow_the_strategys_imports(tmp_path):
+    write(tmp_path, **{"common.aek": LIBRARY, "main.aek": STRATEGY})
+    r = aek("graph", "main.aek", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "走る" in r.stdout
+    r = aek("ast", "main.aek", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert '"kind": "import"' in r.stdout  # the file's own tree, with its import line

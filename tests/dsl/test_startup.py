@@ -56,9 +56,17 @@ def _loaded(modules: list[str], names: tuple[str, ...]) -> list[str]:
     return [m for m in modules if any(m == n or m.startswith(n + ".") for n in names)]
 
 
+# what the first check of a strategy that names its map's places (`map.loop`) loads to read them:
+# the map format and the places' builder, once; then they come from the cache (placecache.py)
+MAP_FORMAT = ["aekrunner.run", "aekrunner.run.places", "aekrunner.sim", "aekrunner.sim.maps"]
+
+
 @pytest.mark.parametrize("pure", [False, True], ids=["as-installed", "pure-python"])
 def test_check_imports_nothing_heavy_and_hashes_nothing(tmp_path, pure):
-    got = _probe(tmp_path, "check", "-q", str(STRATEGY), pure=pure)
+    first = _probe(tmp_path, "check", "-q", str(STRATEGY), pure=pure)
+    assert first["status"] == 0
+    assert sorted(_loaded(first["modules"], HEAVY + OTHER_COMMANDS)) == MAP_FORMAT
+    got = _probe(tmp_path, "check", "-q", str(STRATEGY), pure=pure)  # the same cache, now warm
     assert got["status"] == 0
     assert _loaded(got["modules"], HEAVY) == []
     assert _loaded(got["modules"], OTHER_COMMANDS) == []
