@@ -45,10 +45,6 @@ class Merged:
     diagnostics: list[Diagnostic] = field(default_factory=list)
 
 
-def has_imports(strategy: A.Strategy) -> bool:
-    return any(isinstance(item, A.Import) for item in strategy.items)
-
-
 def merge(strategy: A.Strategy, path: str, read: Reader) -> Merged:
     """``strategy`` (read from ``path``) with the definitions of every file it imports."""
     m = _Merger(read)

@@ -14,7 +14,6 @@ from typing import TYPE_CHECKING
 from ..fsutil import NotRegularFile, read_regular
 from . import ast as A
 from .diagnostics import Diagnostic, Reporter, distinct, sort_key
-from .imports import has_imports, merge
 from .parse import MAX_BYTES, parse_text
 from .places import Places, PlaceSource, registered, uses_map_names
 
@@ -139,11 +138,13 @@ def load(path: str, text: str | None = None, files: Mapping[str, str] | None = N
     loaded = Loaded(name, text, result.strategy, diagnostics=list(result.diagnostics))
     if result.strategy is not None:
         strategy = result.strategy
-        if has_imports(strategy):
+        if any(isinstance(item, A.Import) for item in strategy.items):
+            from .imports import merge
+
             merged = merge(strategy, name, _reader(files))
             strategy, loaded.imported = merged.strategy, merged.sources
             loaded.diagnostics.extend(merged.diagnostics)
-        if ("map" in text or "along" in text) and uses_map_names(strategy):
+        if result.names_map or (loaded.imported and uses_map_names(strategy)):
             source = places or registered()
             loaded.places = source(strategy, name) if source is not None else None
         checked = validate(strategy, loaded.places)

@@ -32,6 +32,7 @@ MAX_BYTES = 2 * 1024 * 1024
 class ParseResult:
     strategy: A.Strategy | None
     diagnostics: list[Diagnostic] = field(default_factory=list)
+    names_map: bool = False  # it names a place of its map (`map.X`, `along`, `from map`)
 
     @property
     def ok(self) -> bool:
@@ -80,6 +81,7 @@ class BuildAst:
     def __init__(self, pos: Positions, comments: tuple[A.Comment, ...] = ()) -> None:
         self.pos = pos
         self.comments = comments
+        self.names_map = False  # set by the nodes that name the map's places
 
     def transform(self, tree: Tree):
         calls: dict[str, Callable[..., Any]] = {}
@@ -153,6 +155,7 @@ class BuildAst:
         return _c(A.Correction, span=self._s(meta), name=str(name), fields=tuple(fields))
 
     def correction_from_map(self, meta, name, *fields):
+        self.names_map = True
         return _c(A.Correction, span=self._s(meta), name=str(name), fields=tuple(fields),
                   from_map=True)
 
@@ -308,12 +311,14 @@ class BuildAst:
         return _c(A.Rect, span=self._s(meta), a=a, b=b, rotated=angle)
 
     def v_along(self, meta, start, end, wide=None):
+        self.names_map = True
         return _c(A.Along, span=self._s(meta), start=start, end=end, wide=wide)
 
     def v_circle(self, meta, center, radius):
         return _c(A.Circle, span=self._s(meta), center=center, radius=radius)
 
     def v_map(self, meta, name):
+        self.names_map = True
         return _c(A.MapName, span=self._s(meta),
                   name=_unquote(name) if name.type == "STRING" else str(name))
 
@@ -420,4 +425,5 @@ def _parse(text: str, file: str) -> ParseResult:
         _c(A.Comment, span=pos.token(t), text=str(t).rstrip(),
            own_line=not text[t.start_pos - t.column + 1:t.start_pos].strip())
         for t in drain_comments())
-    return ParseResult(BuildAst(pos, comments).transform(tree))
+    build = BuildAst(pos, comments)
+    return ParseResult(build.transform(tree), names_map=build.names_map)

@@ -12,10 +12,13 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
-from ..field import Area
 from . import ast as A
-from .courseline import CourseLine
+
+if TYPE_CHECKING:  # `aek check` of a strategy that names no place never needs them
+    from ..field import Area
+    from .courseline import CourseLine
 
 
 @dataclass(frozen=True)
