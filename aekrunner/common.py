@@ -123,7 +123,7 @@ def load_strategy(path: str, text: str | None = None, files=None):
 
 
 def _register_places() -> None:
-    from .dsl.places import register
+    from .dsl.placehook import register  # imports nothing: the start-up pays nothing for it
 
     register(map_places)
 

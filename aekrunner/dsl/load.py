@@ -15,7 +15,8 @@ from ..fsutil import NotRegularFile, read_regular
 from . import ast as A
 from .diagnostics import Diagnostic, Reporter, distinct, sort_key
 from .parse import MAX_BYTES, parse_text
-from .places import Places, PlaceSource, registered, uses_map_names
+from .placehook import registered
+from .places import Places, PlaceSource, uses_map_names
 
 if TYPE_CHECKING:
     from .validate import Checked

@@ -56,18 +56,8 @@ PlaceSource = Callable[[A.Strategy, str], "Places | str"]
 """The places of the map a strategy's `course` line names (path: the strategy file), or why
 there are none (no `course` line, a map that cannot be loaded)."""
 
-_SOURCES: list[PlaceSource] = []
-
-
-def register(source: PlaceSource) -> None:
-    """Makes ``source`` the reader of places for every load that is given none. The commands'
-    layer (aekrunner/common.py) registers its reader when it is imported: the language package
-    cannot read a map itself, and every strategy loaded by the tool then finds its map's names."""
-    _SOURCES[:] = [source]
-
-
-def registered() -> PlaceSource | None:
-    return _SOURCES[0] if _SOURCES else None
+# The reader of places for a load that is given none is registered in dsl/placehook.py by the
+# commands' layer: the language package cannot read a map itself.
 
 
 def uses_map_names(strategy: A.Strategy) -> bool:
