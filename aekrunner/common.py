@@ -99,18 +99,11 @@ def map_places(strategy, strategy_path: str):
 def _map_file(ref: MapRef) -> Path | None:
     """The file a map reference reads: a built-in map's in the package (found without importing
     the simulator), or the map file; None when there is no such file (the load says why)."""
+    from .mapdiag import builtin_file
+
     path = ref.file()
     if path is None:
-        import importlib.util
-
-        from .mapdiag import builtin_names
-
-        if ref.name not in builtin_names():
-            return None
-        spec = importlib.util.find_spec("aekrunner.sim")
-        folders = list(spec.submodule_search_locations or []) if spec is not None else []
-        path = next((Path(f) / "maps" / f"{ref.name}.toml" for f in folders
-                     if (Path(f) / "maps" / f"{ref.name}.toml").is_file()), None)
+        path = builtin_file(ref.name)
     return path if path is not None and path.is_file() else None
 
 

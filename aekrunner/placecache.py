@@ -20,7 +20,7 @@ from .dsl.courseline import CourseLine
 from .dsl.places import Places, TableEntry
 from .field import Area, CircleArea, PolygonArea, RectArea
 
-FORMAT = 1
+FORMAT = 2
 
 
 def cached_places(map_file: Path | None, side: str, build: Callable[[], Places]) -> Places:
@@ -76,7 +76,6 @@ def places_to(p: Places) -> dict:
                                              "closed": p.line.closed},
         "points": {k: list(v) for k, v in p.points.items()},
         "areas": {k: _area_to(v) for k, v in p.areas.items()},
-        "what": p.what,
         "table": {k: {"within": _area_to(e.within),
                       **{f: getattr(e, f) for f in ("heading", "x", "y", "dheading", "dx", "dy")}}
                   for k, e in p.table.items()},
@@ -91,7 +90,6 @@ def places_from(d: dict) -> Places:
                                                   closed=line["closed"]),
         points={k: (v[0], v[1]) for k, v in d["points"].items()},
         areas={k: _area_from(v) for k, v in d["areas"].items()},
-        what=dict(d["what"]),
         table={k: TableEntry(within=_area_from(e["within"]),
                              **{f: e[f] for f in ("heading", "x", "y", "dheading", "dx", "dy")})
                for k, e in d["table"].items()},

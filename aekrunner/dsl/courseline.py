@@ -3,7 +3,7 @@ distance along the line from where the robot starts, in the course's direction o
 
 Why progress rather than the map's own distance along the line: the order of two places on the
 course is then the order of two numbers, whichever segment the map's chain happens to begin with.
-The CLI fills a CourseLine from the simulator's map (run/mapfacts.py); lint, which must not import
+The CLI fills a CourseLine from the simulator's map (run/places.py); lint, which must not import
 the simulator, gets only this plain data and the few exact queries below.
 """
 

@@ -55,7 +55,7 @@ def merge(strategy: A.Strategy, path: str, read: Reader) -> Merged:
 
 
 def _real(path: str) -> str:
-    return os.path.realpath(path) if path not in ("-", "<stdin>") else os.path.realpath("<stdin>")
+    return os.path.realpath("<stdin>" if path == "-" else path)
 
 
 def _key(item: A.Node) -> tuple[str, str] | None:
@@ -125,9 +125,9 @@ class _Merger:
                                "copy or move the library there")
             return []
         real = os.path.realpath(target)
-        cycle = [shown for r, shown in stack if r == real]
-        if cycle:
-            chain = [shown for _, shown in stack[[r for r, _ in stack].index(real):]] + [target]
+        reals = [r for r, _ in stack]
+        if real in reals:
+            chain = [shown for _, shown in stack[reals.index(real):]] + [target]
             self.rep.fail("E702", imp, "import cycle: " + " -> ".join(chain),
                           help="a library cannot import, directly or through others, the file "
                                "that imports it: move what both need into a third library")

@@ -125,8 +125,8 @@ def load(path: str, text: str | None = None, files: Mapping[str, str] | None = N
          places: PlaceSource | None = None) -> Loaded:
     """Reads (unless ``text`` is given), parses and validates one strategy, with the libraries
     it imports (read from ``files``, path -> text, where it has them: a sweep's workers run what
-    the user had), and the places of its map from ``places`` when it names them (the CLI passes
-    run/mapfacts.py's reader: the language package does not read maps)."""
+    the user had), and the places of its map from ``places`` when it names them (else from the
+    reader the commands' layer registered, dsl/placehook.py: the language does not read maps)."""
     from .validate import validate
 
     name = "<stdin>" if path == "-" else path

@@ -4,8 +4,9 @@
 Why the map's names: the map already knows the garage, the markers, the landmarks, the
 partitions and the seed's correction table; a strategy that re-types their coordinates repeats
 them, and goes wrong when the map is corrected. The language package must not read the map (the
-simulator does), so the CLI hands it these plain facts (run/mapfacts.py), of the course side the
-strategy's `course` line names, and only when the strategy uses a map name.
+simulator does), so the commands' layer hands it these plain facts (common.map_places, built by
+run/places.py), of the course side the strategy's `course` line names, and only when the
+strategy uses a map name.
 """
 
 from __future__ import annotations
@@ -37,15 +38,14 @@ class TableEntry:
 
 @dataclass(frozen=True)
 class Places:
-    """The named places of one course of a map: points and areas by name, what each is (for
-    messages), and the correction table."""
+    """The named places of one course of a map: points and areas by name, and the correction
+    table."""
 
     map: str
     side: str
     line: CourseLine | None = None  # the course's line, for `along` areas
     points: dict[str, tuple[float, float]] = field(default_factory=dict)
     areas: dict[str, Area] = field(default_factory=dict)
-    what: dict[str, str] = field(default_factory=dict)
     table: dict[str, TableEntry] = field(default_factory=dict)
 
     def names(self) -> list[str]:

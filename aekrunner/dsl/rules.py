@@ -34,7 +34,7 @@ from .scope import effective as scoped_effective
 from .scope import is_guard, scoped, shared_guards
 from .suggest import fold
 from .symbols import Pt, RectArea, Values
-from .validate import GAINS_FIT_MM, Checked
+from .validate import GAINS_FIT_MM, Checked, ramp_dimension
 
 
 @dataclass(frozen=True)
@@ -1611,11 +1611,9 @@ def _stuck_ramp(ctx: LintContext, f: A.SpeedField) -> str | None:
     """Why a ramp over a length never gets through it, in words; None when it does. Its speed
     grows with the length driven: from 0 nothing is driven, and towards 0 the last of the length
     is driven ever more slowly and never."""
-    if f.to is None or f.over is None:
+    if ramp_dimension(ctx.values, f) != "length":
         return None
-    dim = ctx.values.scalar_of(f.over, ("length", "time"), "the ramp's `over`")[1]
-    if dim != "length":
-        return None
+    assert f.to is not None  # a ramp
     if ctx.values.scalar(f.value, "none", "speed") == 0:
         return ("starts at speed 0 and grows with the length driven, so the robot never moves "
                 "and the block ends only on its other conditions")

@@ -285,6 +285,9 @@ class Values:
 
     def _progress(self, line, v: A.Value) -> float | None:
         """A length along the line, or a point's nearest place on it, as progress."""
+        if isinstance(v, A.Ref) and v.name not in self.syms.consts:
+            self.const(v)  # reported once, here: unknown name
+            return None
         if isinstance(v, (A.Point, A.MapName)) or (
                 isinstance(v, A.Ref) and isinstance(self.const(v), Pt)):
             p = self.point(v)

@@ -54,12 +54,22 @@ class MapLoadError(Exception):
         return any(d.code == UNREADABLE for d in self.diagnostics)
 
 
-def builtin_names() -> list[str]:
-    """The names of the built-in maps, read from the package's folder without importing the
+def _builtin_files() -> dict[str, Path]:
+    """The built-in maps' files by name, found in the package's folder without importing the
     simulator (sim.maps.available_maps lists the same folder, once the simulator is loaded)."""
     spec = importlib.util.find_spec("aekrunner.sim")
     folders = list(spec.submodule_search_locations or []) if spec is not None else []
-    return sorted({p.stem for folder in folders for p in (Path(folder) / "maps").glob("*.toml")})
+    return {p.stem: p for folder in folders for p in sorted((Path(folder) / "maps").glob("*.toml"))}
+
+
+def builtin_names() -> list[str]:
+    """The names of the built-in maps."""
+    return sorted(_builtin_files())
+
+
+def builtin_file(name: str) -> Path | None:
+    """The file of the built-in map ``name``, or None when there is none."""
+    return _builtin_files().get(name)
 
 
 def check_builtin(name: str, *, where: Span | None = None) -> None:

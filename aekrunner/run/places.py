@@ -38,40 +38,37 @@ def places_in(cmap, side: str) -> Places:
 
     points: dict[str, tuple[float, float]] = {}
     areas: dict = {}
-    what: dict[str, str] = {}
 
-    def add(name: str, at, kind: str) -> None:
+    def add(name: str, at) -> None:  # the first of two places with one name is the one named
         if name and name not in points and name not in areas:
             points[name] = (float(at[0]), float(at[1]))
-            what[name] = kind
 
     course = cmap.courses.get(side)
     if course is not None:
         if course.garage is not None:
             (x1, y1), (x2, y2) = course.garage.min, course.garage.max
-            areas["garage"], what["garage"] = RectArea(x1, y1, x2, y2), "the garage's clear inside"
-        add("start", (course.start.x_mm, course.start.y_mm), "the robot's start")
+            areas["garage"] = RectArea(x1, y1, x2, y2)  # its clear inside
+        add("start", (course.start.x_mm, course.start.y_mm))
         if course.goal is not None:
-            add("goal", course.goal, "the goal line's middle")
+            add("goal", course.goal)  # the goal line's middle
     for m in cmap.markers:
         if m.course == side:
-            add(m.name, m.center, "a gray marker's centre")
+            add(m.name, m.center)
     for lm in cmap.landmarks:
         if lm.course in (None, side):
-            add(lm.name, lm.at, "a landmark")
+            add(lm.name, lm.at)
     if cmap.partitions is not None and cmap.partitions.course == side:
         for slot in cmap.partitions.positions:
-            add(slot.name, slot.center, "a partition's slot")
+            add(slot.name, slot.center)
     table = {}
     for c in cmap.corrections:
         if c.course != side:
             continue
-        add(c.name, c.at, "a correction point of the seed's table")
+        add(c.name, c.at)
         w = c.within
         within = (CircleArea(w.center[0], w.center[1], w.radius_mm) if isinstance(w, MapCircle)
                   else RectArea(w.min[0], w.min[1], w.max[0], w.max[1]))
         table[c.name] = TableEntry(within=within, heading=c.heading_deg, x=c.x_mm, y=c.y_mm,
                                    dheading=c.dheading_deg, dx=c.dx_mm, dy=c.dy_mm)
     line = course_line(course) if course is not None else None
-    return Places(map=cmap.name, side=side, line=line, points=points, areas=areas, what=what,
-                  table=table)
+    return Places(map=cmap.name, side=side, line=line, points=points, areas=areas, table=table)

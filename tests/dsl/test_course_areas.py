@@ -103,6 +103,7 @@ def test_points_as_ends_mean_the_lines_nearest_place():
     ("along 2.4 m .. 99 m", "E401", "of the line, which has 0 mm to"),
     ("along 2.4 m .. 2.6 m wide 0 mm", "E401", "`wide` must be above 0"),
     ("along 2.4 s .. 2.6 m", "E301", "a place along the line"),
+    ("along NOPE .. 2.6 m", "E201", "unknown name `NOPE`"),  # once, not once per look
     ("rect (1 mm, 1 mm) .. (5 mm, 5 mm) rotated 3 mm", "E301", "the rectangle's rotation"),
 ])
 def test_a_stretch_or_a_turn_that_cannot_be_is_one_error(written, code, words):
