@@ -144,6 +144,18 @@ def _clip_circle(seg: Piece, cx: float, cy: float, r: float) -> tuple[float, flo
     return (t0, t1) if t0 <= t1 else None
 
 
+def segment_inside(x0: float, y0: float, x1: float, y1: float, area: Area,
+                   grow_mm: float = 0.0) -> tuple[float, float] | None:
+    """The part (t0, t1) of the segment from (x0, y0) to (x1, y1) within ``grow_mm`` of an area,
+    as fractions of its length, or None: where a straight drive enters and leaves it."""
+    seg: Piece = (0.0, x0, y0, 1.0, x1, y1)
+    if isinstance(area, PolygonArea):
+        return _clip_polygon(seg, area, grow_mm)
+    if isinstance(area, RectArea):
+        return _clip_rect(seg, _bounds(area, grow_mm))
+    return _clip_circle(seg, area.cx, area.cy, area.r + grow_mm)
+
+
 def stretches(line: CourseLine, area: Area, grow_mm: float = 0.0) -> list[Stretch]:
     """Where the line runs within ``grow_mm`` of the area, in increasing progress; empty when it
     never comes that near. (A rectangle grows by ``grow_mm`` along both axes, square at its

@@ -11,7 +11,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass, field
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 from .. import plan as P
 from ..field import Area, PolygonArea, area_within
@@ -36,6 +36,9 @@ from .suggest import fold
 from .symbols import Pt, RectArea, Values
 from .validate import GAINS_FIT_MM, Checked, ramp_dimension
 
+if TYPE_CHECKING:
+    from .ideal import Paint, Run, Step
+
 
 @dataclass(frozen=True)
 class MapFacts:
@@ -50,6 +53,11 @@ class MapFacts:
     garages: dict[str, RectArea] = field(default_factory=dict)
     # per course side: the line with each point's progress from the robot's start
     courses: dict[str, CourseLine] = field(default_factory=dict)
+    # per course side: the robot's start pose (x mm, y mm, heading deg), for the ideal run
+    starts: dict[str, tuple[float, float, float]] = field(default_factory=dict)
+    # per course side: the garage's open side, "+x", "-x", "+y" or "-y" (rule L043)
+    garage_doors: dict[str, str] = field(default_factory=dict)
+    paint: Paint | None = None  # what the light sensor can see on the field (dsl/ideal.py)
 
 
 @dataclass(frozen=True)
@@ -70,6 +78,10 @@ class Finding:
     node: A.Node | A.Span
     message: str
     help: str | None = None  # this finding's own help, in place of the rule's
+    # a finding of the ideal run (rules L041..L045): the (file, first line, last line) of the
+    # blocks its run went through to get there. It is left out when another rule reports
+    # something there: the ideal run assumes that those blocks are right.
+    upstream: tuple[tuple[str, int, int], ...] | None = None
 
 
 @dataclass
@@ -81,6 +93,7 @@ class LintContext:
     robot: RobotFacts | None = None
     _defaults: dict[int, dict[str, A.Node]] = field(default_factory=dict, repr=False)
     _bounds: tuple[LineBounds | None] | None = field(default=None, repr=False)  # once worked out
+    _ideal: tuple[list[Run]] | None = field(default=None, repr=False)
 
     @property
     def strategy(self) -> A.Strategy:
@@ -103,6 +116,25 @@ class LintContext:
 
     def field(self, b: A.Block, kind: str):
         return next((f for f in b.fields if f.kind == kind), None)
+
+    def ideal_runs(self) -> list[Run]:
+        """The plan's ideal runs on the map (dsl/ideal.py), worked out once for rules L041..L045;
+        none without a plan, a map with the strategy's course, or its paint."""
+        if self._ideal is None:
+            self._ideal = (_ideal_runs(self),)
+        return self._ideal[0]
+
+    def ideal_upstream(self, step: Step) -> tuple[tuple[str, int, int], ...]:
+        """The (file, first line, last line) of the blocks that the ideal run of ``step`` went
+        through, its own included: a finding of the ideal run is left out when another rule
+        faults one of them (Finding.upstream)."""
+        spans = {blk.index: b.span for b, blk in _paired(self)}
+        for run in self.ideal_runs():
+            if step in run.steps:
+                passed = run.steps[:run.steps.index(step) + 1]
+                return tuple((spans[s.block.index].file, spans[s.block.index].line,
+                              spans[s.block.index].end_line) for s in passed if s.block.index in spans)
+        return ()
 
     def line_bounds(self) -> LineBounds | None:
         """The course's line and, for each item, the least and the most progress along it when
@@ -127,6 +159,17 @@ def _line_bounds(ctx: LintContext) -> LineBounds | None:
     side, line = found
     least = progress_at_start(plan, line, LINE_NEAR_MM)
     return LineBounds(side, line, least, progress_most_at_start(plan, line, LINE_NEAR_MM, least))
+
+
+def _ideal_runs(ctx: LintContext) -> list[Run]:
+    from .ideal import World, ideal_runs
+
+    found, plan, m = _course_line(ctx), ctx.plan, ctx.map
+    if found is None or plan is None or m is None or m.paint is None or found[0] not in m.starts:
+        return []
+    side, line = found
+    world = World(line, m.paint, m.width_mm, m.height_mm, m.starts[side], _mm_per_s_per_speed(ctx))
+    return ideal_runs(plan, world)
 
 
 @dataclass(frozen=True)
@@ -1373,6 +1416,7 @@ class Need:
     end: P.EndCondition
     what: str  # the least distance to drive, in words
     seconds: float
+    upstream: tuple[tuple[str, int, int], ...] | None = None  # from the ideal run: Finding.upstream
 
 
 def _way_mm(into: Into, c: P.EndCondition) -> tuple[float, str] | None:
@@ -1486,14 +1530,34 @@ class _AlongLine:
         for c, area in _goal_areas(ctx, b):
             way = least_way(stretches(self.line, area, LINE_NEAR_MM),
                             least.progress if least is not None else None, most)
-            end = ends.get(id(c))
-            if way is None or way <= carried or end is None:
-                continue
             after = f" after `{least.block}` ends in its area" if least is not None and least.block \
                 else ""
-            out.append(Need(c, end, f"the {way:.0f} mm along the line from where the block "
-                                    f"starts{after} to this area", (way - carried) / v))
+            end = ends.get(id(c))
+            if end is None:
+                continue
+            if way is not None and way > carried:
+                out.append(Need(c, end, f"the {way:.0f} mm along the line from where the block "
+                                        f"starts{after} to this area", (way - carried) / v))
+            ideal = self._ideal_way(ctx, blk, area)
+            if ideal is not None and ideal[0] > max(way or 0.0, carried):  # a closer estimate
+                out.append(Need(c, end, f"the {ideal[0]:.0f} mm along the line from where the "
+                                        f"block starts in the plan's ideal run to this area",
+                                (ideal[0] - carried) / v, ctx.ideal_upstream(ideal[1])))
         return out
+
+    def _ideal_way(self, ctx: LintContext, blk: P.Block, area: Area) -> tuple[float, Step] | None:
+        """The least way along the line to ``area`` from where the block starts in the plan's
+        ideal runs (dsl/ideal.py) that reach it, with that run's step, or None: a closer
+        estimate than the bound when the block before ends by its distance or time, or off the
+        line."""
+        from .ideal import NEVER, LineTrack
+
+        # the robot may be as much further on as the `time` that ended a block before allows
+        ways = [(LineTrack(self.line, step.path[0]).area(area) - step.start.slack, step)
+                for run in ctx.ideal_runs() for step in run.steps
+                if step.block.index == blk.index and step.path is not None]
+        best = min(ways, key=lambda w: w[0], default=None)
+        return best if best is not None and best[0] < NEVER else None
 
 
 SPEED_FILTER_A_R = 0.996
@@ -1506,9 +1570,10 @@ def _too_short_along(b: A.Block, t: A.TimeCond, pt: P.TimeEnd, late: Need) -> Fi
     need = late.seconds
     return Finding(t, f"`{T.condition(t, with_branch=False)}` ends block `{b.name}` before "
                       f"`{late.end.text}` can fire: at its speed the robot needs about "
-                      f"{need:.2g} s for {late.what}, and the time is {pt.time_ms / 1000.0:.3g} s",
+                      f"{need:.3g} s for {late.what}, and the time is {pt.time_ms / 1000.0:.3g} s",
                    "give the block more time, or check that the blocks before it still bring "
-                   f"the robot near the area (write at least `time {max(1, math.ceil(1.5 * need))} s`)")
+                   f"the robot near the area (write at least `time {max(1, math.ceil(1.5 * need))} s`)",
+                   upstream=late.upstream)
 
 
 def _in_ms(t: A.TimeCond) -> str | None:

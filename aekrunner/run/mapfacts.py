@@ -28,10 +28,13 @@ def map_facts(strategy: A.Strategy, strategy_path: str) -> tuple[MapFacts | None
 def facts_of(cmap) -> MapFacts:
     """What the lint rules know of a loaded map: its name, the field, the lines' samples and the
     garages."""
+    from ..dsl.ideal import Paint
+    from ..field import PolygonArea
     from ..sim import maps
+    from ..sim.maps import MysteryCircle
 
     lines, garages = {}, {}
-    courses = {}
+    courses, starts, doors = {}, {}, {}
     for side in ("in", "out"):
         try:
             lines[side] = [(x, y, h) for x, y, h in maps.line_samples(cmap, side, step_mm=LINE_STEP_MM)]
@@ -41,6 +44,14 @@ def facts_of(cmap) -> MapFacts:
         if garage is not None:
             (x1, y1), (x2, y2) = garage.min, garage.max
             garages[side] = RectArea(x1, y1, x2, y2)
-        courses[side] = course_line(cmap.line_of(side))
+            doors[side] = garage.open
+        course = cmap.line_of(side)
+        courses[side] = course_line(course)
+        starts[side] = (course.start.x_mm, course.start.y_mm, course.start.heading_deg)
+    rings = tuple((o.center[0], o.center[1], o.radius_mm) for o in cmap.obstacles
+                  if isinstance(o, MysteryCircle) and o.ring)
+    markers = tuple((m.name, PolygonArea(tuple(m.corners()))) for m in cmap.markers)
+    paint = Paint(tuple(courses.values()), rings, markers, cmap.line.width_mm)
     return MapFacts(name=cmap.name, width_mm=cmap.field.width_mm, height_mm=cmap.field.height_mm,
-                    lines=lines, garages=garages, courses=courses)
+                    lines=lines, garages=garages, courses=courses, starts=starts,
+                    garage_doors=doors, paint=paint)

@@ -14,19 +14,25 @@ from hypothesis import strategies as st
 
 from aekrunner import plan as P
 from aekrunner.dsl.courseline import CourseLine
+from aekrunner.dsl.ideal import Paint
 from aekrunner.dsl.lint import ConfigError, LintConfig, find_config, lint_loaded
 from aekrunner.dsl.rules import RULES, MapFacts
 from aekrunner.dsl.validate import GAINS_FIT_MM
-from aekrunner.field import RectArea
+from aekrunner.field import PolygonArea, RectArea
 from aekrunner.run.robotfacts import robot_facts
 
 ROOT = Path(__file__).resolve().parents[2]
 LIGHT = "light { white 400 black 800 gray 600 }\n"
 # a 2000 x 1000 field whose OUT line runs along y = 500 towards +x from the start at x = 0, with a
 # garage above its end
+# and a gray marker over the line at x 1200..1300 (the ideal run's rules, L041..L045)
+LINE = CourseLine(((0.0, 0.0, 500.0), (2000.0, 2000.0, 500.0)), closed=False)
 FACTS = MapFacts("test", 2000, 1000, {"out": [(x, 500.0, 0.0) for x in range(0, 2001, 20)]},
                  {"out": RectArea(1800, 600, 1950, 800)},
-                 courses={"out": CourseLine(((0.0, 0.0, 500.0), (2000.0, 2000.0, 500.0)), closed=False)})
+                 courses={"out": LINE}, starts={"out": (0.0, 500.0, 0.0)},
+                 garage_doors={"out": "-y"},
+                 paint=Paint((LINE,), markers=(("gray", PolygonArea(((1200.0, 425.0), (1300.0, 425.0),
+                                                                     (1300.0, 575.0), (1200.0, 575.0)))),)))
 
 
 ROBOT = robot_facts()  # as `aek lint` has it
@@ -39,6 +45,29 @@ def findings(body: str, facts: MapFacts | None = FACTS):
 
 
 STOP = 'section main {\n  block "b" stop { until time 1 s }\n}'
+
+# the ideal run (L041): trace to x 250, turn north, and drive until an area (%s)
+IDEAL = (LIGHT + 'section main {\n  block "a" trace left { speed 50 pd 1 1\n'
+         '    until { area rect (300 mm, 400 mm) .. (400 mm, 600 mm)\n    time 9 s -> abort } }\n'
+         '  block "t" turn to 90 deg { speed 30 }\n'
+         '  block "n" straight { speed 30 until { area %s\n'
+         '    time 9 s -> abort } }\n  block "s" stop { until time 1 s -> finish }\n}')
+# L043: trace to an area at x %s, then navigate into the garage (x 1800..1950, y 600..800; its door,
+# y 600, faces -y): from x 1700 the way runs through its west wall, from x 1820 through the door
+INTO_GARAGE = (LIGHT + 'section main {\n  block "a" trace left { speed 50 pd 1 1\n'
+               '    until { area rect (%s, 400 mm) .. (1880 mm, 600 mm)\n    time 20 s -> abort } }\n'
+               '  block "in" navigate to (1875 mm, 700 mm) { speed 30 pd 1 1\n'
+               '    until { area rect (1850 mm, 650 mm) .. (1900 mm, 750 mm)\n    time 9 s -> abort } }\n'
+               '  block "s" stop { until time 1 s -> finish }\n}')
+# L044: 100 mm north of the line, turn to %s, find the line, and trace it: square on at 270 deg
+SQUARE_JOIN = (LIGHT + 'section main {\n  block "a" trace left { speed 50 pd 1 1\n'
+               '    until { area rect (500 mm, 400 mm) .. (600 mm, 600 mm)\n    time 9 s -> abort } }\n'
+               '  block "t" turn to 90 deg { speed 30 }\n'
+               '  block "u" straight { speed 30 until { distance 100 mm\n    time 9 s -> abort } }\n'
+               '  block "v" turn to %s { speed 30 }\n'
+               '  block "w" straight { speed 30 until { color black\n    distance 300 mm -> abort } }\n'
+               '  block "j" trace left { speed 20 pd 1 1 until { distance 200 mm\n    time 9 s -> abort } }\n'
+               '  block "s" stop { until time 1 s -> finish }\n}')
 
 # (code, body that triggers it, line, column, close body that must stay quiet)
 CASES = [
@@ -271,6 +300,29 @@ CASES = [
      8, 3,
      "profile ev3 {\n  wheel_radius 5 cm\n  half_tread 8.8 cm\n}\nprofile big extends ev3 {\n"
      "  half_tread 88 mm\n}\n" + STOP),
+    ("L041",  # north from x 250: the area straight ahead is met, the one far east never
+     IDEAL % "rect (1500 mm, 650 mm) .. (1600 mm, 750 mm)", 10, 5,
+     IDEAL % "rect (200 mm, 650 mm) .. (300 mm, 750 mm)"),
+    ("L042",  # the trace's sensor runs over the marker at x 1200..1300, or stops before it
+     LIGHT + 'section main {\n  block "a" trace left { speed 50 pd 1 1\n'
+             '    until { area rect (1500 mm, 400 mm) .. (1600 mm, 600 mm)\n    time 20 s -> abort } }\n'
+             '  block "s" stop { until time 1 s -> finish }\n}',
+     5, 9,
+     LIGHT + 'section main {\n  block "a" trace left { speed 50 pd 1 1\n'
+             '    until { area rect (1000 mm, 400 mm) .. (1100 mm, 600 mm)\n    time 20 s -> abort } }\n'
+             '  block "s" stop { until time 1 s -> finish }\n}'),
+    ("L043", INTO_GARAGE % "1750 mm", 8, 9, INTO_GARAGE % "1870 mm"),
+    ("L044", SQUARE_JOIN % "270 deg", 14, 9, SQUARE_JOIN % "315 deg"),
+    ("L045",  # K lies further on than the block runs
+     LIGHT + 'correction K { x 1250 mm  within rect (1240 mm, 400 mm) .. (1260 mm, 600 mm) }\n'
+             'section main {\n  block "a" trace left { speed 50 pd 1 1 correct K\n'
+             '    until { area rect (500 mm, 400 mm) .. (600 mm, 600 mm)\n    time 20 s -> abort } }\n'
+             '  block "s" stop { until time 1 s -> finish }\n}',
+     6, 42,
+     LIGHT + 'correction K { x 1250 mm  within rect (1240 mm, 400 mm) .. (1260 mm, 600 mm) }\n'
+             'section main {\n  block "a" trace left { speed 50 pd 1 1 correct K\n'
+             '    until { area rect (1500 mm, 400 mm) .. (1600 mm, 600 mm)\n    time 20 s -> abort } }\n'
+             '  block "s" stop { until time 1 s -> finish }\n}'),
 ]
 
 
@@ -1135,6 +1187,175 @@ SILENT_MUTANTS = [
      "number-length: profile sim: `40 mm` -> `80 mm` (x2)"),
     ("L040", "out_2010.aek", ("  half_tread   70 mm", "  half_tread   35 mm"),
      "number-length: profile sim: `70 mm` -> `35 mm` (x0.5)"),
+    # the plan's ideal run (dsl/ideal.py) finds these: each block reads well, but swapped,
+    # deleted or given another block's area, it is met where it cannot end as meant
+    ('L044', 'in_2010.aek',
+     ('  block "西へ戻る" navigate to (830 mm, 2260 mm) {\n'
+      '    speed 30\n'
+      '    pd    1.0 5.0\n'
+      '    until {\n'
+      '      area rect (600 mm, 2050 mm) .. (840 mm, 2450 mm)\n'
+      '      distance 450 mm\n'
+      '    }\n'
+      '  }\n'
+      '  block "南西へ向く" turn to 225 deg {\n'
+      '    speed     60\n'
+      '    pd        3.0 0.0\n'
+      '    tolerance 3 deg\n'
+      '    until time 3 s\n',
+      '  block "南西へ向く" turn to 225 deg {\n'
+      '    speed     60\n'
+      '    pd        3.0 0.0\n'
+      '    tolerance 3 deg\n'
+      '    until time 3 s\n'
+      '  }\n'
+      '  block "西へ戻る" navigate to (830 mm, 2260 mm) {\n'
+      '    speed 30\n'
+      '    pd    1.0 5.0\n'
+      '    until {\n'
+      '      area rect (600 mm, 2050 mm) .. (840 mm, 2450 mm)\n'
+      '      distance 450 mm\n'
+      '    }\n'),
+     'swap-blocks: route_back: blocks "西へ戻る" and "南西へ向く" swapped'),
+    ('L041', 'out_2010.aek',
+     ('    until area rect (4600 mm, -300 mm) .. (4800 mm, 800 mm)  # below the field too: see C2\n',
+      '    until area rect (2250 mm, 0 mm) .. (2310 mm, 500 mm)  # below the field too: see C2\n'),
+     'area-from-previous: garage."右下まで": `rect (4600 mm, -300 mm) .. (4800 mm, 800 mm)` -> `rect'
+     ' (2250 mm, 0 mm) .. (2310 mm, 500 mm)`'),
+    ('L045', 'out_2010.aek',
+     ('  block "反転直前減速" trace left {\n'
+      '    speed   SEE_SLOW\n'
+      '    target  BOARD_UP  # aek: ignore[L010] as above\n'
+      '    correct S\n'
+      '    until {\n'
+      '      distance SEE_D3\n'
+      '      time 4 s\n'
+      '    }\n'
+      '  }\n'
+      '  block "シーソー降り" navigate to BOARD_AIM {\n'
+      '    speed 30\n'
+      '    pd    0.8 10.0\n'
+      '    until {\n'
+      '      # aek: ignore[L002] the aim lies beyond the board on purpose: only the heading matters\n'
+      '      area rect (560 mm, 3150 mm) .. (640 mm, 3640 mm)\n'
+      '      distance 700 mm\n'
+      '      time 10 s\n',
+      '  block "シーソー降り" navigate to BOARD_AIM {\n'
+      '    speed 30\n'
+      '    pd    0.8 10.0\n'
+      '    until {\n'
+      '      # aek: ignore[L002] the aim lies beyond the board on purpose: only the heading matters\n'
+      '      area rect (560 mm, 3150 mm) .. (640 mm, 3640 mm)\n'
+      '      distance 700 mm\n'
+      '      time 10 s\n'
+      '    }\n'
+      '  }\n'
+      '  block "反転直前減速" trace left {\n'
+      '    speed   SEE_SLOW\n'
+      '    target  BOARD_UP  # aek: ignore[L010] as above\n'
+      '    correct S\n'
+      '    until {\n'
+      '      distance SEE_D3\n'
+      '      time 4 s\n'),
+     'swap-blocks: seesaw: blocks "反転直前減速" and "シーソー降り" swapped'),
+    (('L041', 'L045'), 'in_2010.aek',
+     ('      area rect (1550 mm, 1250 mm) .. (1900 mm, 1320 mm)\n',
+      '      area rect (600 mm, 2050 mm) .. (840 mm, 2450 mm)\n'),
+     'area-from-previous: bottom."G線～バンプ手前": `rect (1550 mm, 1250 mm) .. (1900 mm, 1320 mm)` -> '
+     '`rect (600 mm, 2050 mm) .. (840 mm, 2450 mm)`'),
+    ('L043', 'in_2010.aek',
+     ('  block "ガレージ前減速" trace left {\n'
+      '    speed 30\n'
+      '    until {\n'
+      "      # 90 mm past the garage's east third: from here the curve in crosses the\n"
+      '      # door at x 3980..4030 (40 runs), 30..40 mm clear of either wall; from\n'
+      '      # x 4170 it crossed at up to 4050 and often hit the east wall\n'
+      '      area rect (4000 mm, 2950 mm) .. (4090 mm, 3300 mm)\n'
+      '      time 8 s -> abort "lost the line before the garage"\n'
+      '    }\n'
+      '  }\n'
+      '  # no stop and turn on the spot here: the real robot wanders 20 to 170 mm\n',
+      '  # no stop and turn on the spot here: the real robot wanders 20 to 170 mm\n'),
+     'delete-block: bottom."ガレージ前減速"'),
+    ('L041', 'out_2010.aek',
+     ('    until area rect (0 mm, 400 mm) .. (700 mm, 800 mm)\n',
+      '    until area circle LOOP_STOP r 30 mm\n'),
+     'area-from-previous: left_side."左直線": `rect (0 mm, 400 mm) .. (700 mm, 800 mm)` -> `circle '
+     'LOOP_STOP r 30 mm`'),
+    ('L042', 'out_2010.aek',
+     ('  block "坂道前マーカー" navigate to (4600 mm, 1723 mm) {\n'
+      '    speed 60\n'
+      '    pd    0.8 10.0\n'
+      '    until area rect (4500 mm, 1500 mm) .. (4670 mm, 1900 mm)  # the axle is on the ramp (i'
+      'ts foot: 4680)\n'
+      '  }\n'
+      "  # on the ramps the reading follows the body's tilt from the floor: up the ramp the body leans\n"
+      '  # about 13 deg into it (pitch 5.5 deg plus the 7.6 deg ramp), the sensor all but touches the\n'
+      '  # floor and white reads about 353, black 609; down it the tilt is -13 deg, white about 608,\n'
+      '  # black 767. The calibrated target (602) is at black on the way up and at white on the way\n'
+      '  # down, so each part of the slope traces at a target of its own (RAMP_UP, RAMP_TOP)\n'
+      '  block "坂道登り" trace right {\n'
+      '    speed      60\n'
+      "    target     RAMP_UP  # aek: ignore[L010] the flat's calibration does not hold up the ramp\n"
+      '    pwm_offset 3\n'
+      '    correct    R\n'
+      '    until area rect (4300 mm, 1500 mm) .. (4395 mm, 1900 mm)  # the top of the ramp: x 4380\n',
+      '  block "坂道登り" trace right {\n'
+      '    speed      60\n'
+      "    target     RAMP_UP  # aek: ignore[L010] the flat's calibration does not hold up the ramp\n"
+      '    pwm_offset 3\n'
+      '    correct    R\n'
+      '    until area rect (4300 mm, 1500 mm) .. (4395 mm, 1900 mm)  # the top of the ramp: x 4380\n'
+      '  }\n'
+      "  # on the ramps the reading follows the body's tilt from the floor: up the ramp the body leans\n"
+      '  # about 13 deg into it (pitch 5.5 deg plus the 7.6 deg ramp), the sensor all but touches the\n'
+      '  # floor and white reads about 353, black 609; down it the tilt is -13 deg, white about 608,\n'
+      '  # black 767. The calibrated target (602) is at black on the way up and at white on the way\n'
+      '  # down, so each part of the slope traces at a target of its own (RAMP_UP, RAMP_TOP)\n'
+      '  block "坂道前マーカー" navigate to (4600 mm, 1723 mm) {\n'
+      '    speed 60\n'
+      '    pd    0.8 10.0\n'
+      '    until area rect (4500 mm, 1500 mm) .. (4670 mm, 1900 mm)  # the axle is on the ramp (i'
+      'ts foot: 4680)\n'),
+     'swap-blocks: garage: blocks "坂道前マーカー" and "坂道登り" swapped'),
+    ('L030', 'in_2010.aek',
+     ('  block "下直線" trace left {\n'
+      '    speed   FAST\n'
+      '    correct N, J\n'
+      '    until {\n'
+      '      area rect (4500 mm, 250 mm) .. (4700 mm, 800 mm)\n'
+      '      # already on the curve, below K, when x is far short (a shortcut that\n'
+      '      # joined below the I bands left it 500 mm short)\n'
+      '      area rect (4300 mm, 650 mm) .. (5460 mm, 850 mm)\n'
+      '      time 25 s -> abort "lost the line on the bottom"\n'
+      '    }\n'
+      '  }\n'
+      '  block "Kカーブ" trace left {\n',
+      '  block "Kカーブ" trace left {\n'),
+     'delete-block: bottom."下直線": block `block "下直線" trace left { speed FAST correct N, …` deleted'),
+    ('L044', 'out_2010.aek',
+     ('  block "ループ脱出" turn to EXIT_HEADING {\n'
+      '    speed     40\n'
+      '    tolerance 3 deg\n'
+      '    until time 4 s\n'
+      '  }\n'
+      '  block "ライン復帰" straight {\n',
+      '  block "ライン復帰" straight {\n'),
+     'delete-block: seesaw."ループ脱出"'),
+    ('L042', 'out_2010.aek',
+     ('  block "坂道前マーカー" navigate to (4600 mm, 1723 mm) {\n'
+      '    speed 60\n'
+      '    pd    0.8 10.0\n'
+      '    until area rect (4500 mm, 1500 mm) .. (4670 mm, 1900 mm)  # the axle is on the ramp (i'
+      'ts foot: 4680)\n'
+      '  }\n'
+      "  # on the ramps the reading follows the body's tilt from the floor: up the ramp the body leans\n",
+      "  # on the ramps the reading follows the body's tilt from the floor: up the ramp the body leans\n"),
+     'delete-block: garage."坂道前マーカー"'),
+    ('L041', 'out_2010.aek',
+     ('const LOOP_CENTER  = (207 mm, 3375 mm)\n',
+      'const LOOP_CENTER  = (414 mm, 3375 mm)\n'),
+     'number-length: const LOOP_CENTER: `207 mm` -> `414 mm` (x2)'),
 ]
 
 
@@ -1363,6 +1584,8 @@ CAMPAIGN = [
 SWAP_ALSO = {
     "M0335": ("L030", 'time 10 s -> abort "did not reach the partitions"'),
     "M0366": ("L030", 'time 8 s -> abort "lost the line before the garage"'),
+    # the plan's ideal run: the bump's trace, now first, ends on its guard 4.5 m short of its area
+    "M0141": ("L041", 'time 15 s -> abort "lost the line on the bump"'),
 }
 
 
@@ -1434,7 +1657,7 @@ def test_l030_along_the_line_the_guard_fires_before_the_area_comes():
     robot can be when the block starts: here from where `a` ends (by x 350: the line comes
     within 50 mm of its area at x 250, since `a` starts at the line's start, and the robot's own
     error may take it 100 mm further) to x 1750, 1400 mm, of which the 270 mm/s it comes in at
-    carry it 180 mm; at speed 30 (90 mm/s) that is about 14 s."""
+    carry it 180 mm; at speed 30 (90 mm/s) that is about 13.6 s."""
     body = ('section main {\n  block "a" trace left { speed 90 pd 1 1\n'
             '    until { area rect (300 mm, 450 mm) .. (400 mm, 550 mm)\n    time 9 s -> abort } }\n'
             '  block "b" trace left { speed 30 pd 1 1\n'
@@ -1442,7 +1665,7 @@ def test_l030_along_the_line_the_guard_fires_before_the_area_comes():
             '  block "c" stop { until time 1 s -> finish }\n}')
     [(line, message, fix)] = _messages("L030", LIGHT + body % "10 s")
     assert line == 10
-    assert "needs about 14 s for the 1400 mm along the line from where the block starts after " \
+    assert "needs about 13.6 s for the 1400 mm along the line from where the block starts after " \
            "`a` ends in its area" in message
     assert fix is not None and "give the block more time" in fix
     assert _messages("L030", LIGHT + body % "16 s") == []

@@ -10,7 +10,7 @@ import textwrap
 from pathlib import Path
 
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from aekrunner.dsl.load import load
@@ -223,12 +223,13 @@ _PROFILE_ROBOT = SimRobot(builtin_map("etrobo2010"), "out")
 
 def _envelope(robot, x, y, c, s, tilts, step=0.05):
     """The wheel centre's resting height asked of the terrain point by point, every `step` mm
-    across the rim: the highest of (surface + rim lift)."""
+    across the rim and right under the centre: the highest of (surface + rim lift). (Under the
+    centre too: the terrain holds its edges, so a centre exactly over a step's corner rests on
+    that one point, which a grid that misses d = 0 never asks.)"""
     rho = robot.rim_radius_mm
     n = int(2 * rho / step)
     best = -1e9
-    for k in range(1, n):
-        d = -rho + k * step
+    for d in [-rho + k * step for k in range(1, n)] + [0.0]:
         h = terrain_at(robot.map, x + d * c, y + d * s, tilts).height_mm
         best = max(best, h + math.sqrt(rho * rho - d * d) - rho)
     return best
@@ -237,6 +238,7 @@ def _envelope(robot, x, y, c, s, tilts, step=0.05):
 @settings(max_examples=120, deadline=None)
 @given(which=st.integers(0, 10), du=st.floats(-500, 1000), dv=st.floats(-300, 300),
        heading=st.floats(0, 360), tilt=st.sampled_from([None, -6.0, 0.0, 3.5]))
+@example(which=1, du=0.0, dv=170.0, heading=1.0, tilt=None)  # the centre on the stairs' corner
 def test_wheel_contact_is_the_pointwise_envelope_of_the_terrain(which, du, dv, heading, tilt):
     """The fast wheel-contact search finds the highest rest of the rim that asking the terrain
     point by point finds, on and around every slope, seesaw and stairs of the map."""
