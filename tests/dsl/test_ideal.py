@@ -25,7 +25,6 @@ from aekrunner.dsl.ideal import (
     Ray,
     World,
     _first,
-    ideal_runs,
     outcomes,
 )
 from aekrunner.dsl.lint import lint_loaded
