@@ -7,7 +7,7 @@ meets the blocks in places where their ends cannot hold, and the run ends on a g
 run finds these by walking the plan over the map with a robot that traces the line's centre,
 drives straight at its aim, turns on the spot and sees the paint under its light sensor exactly.
 A real run can only do worse, so a block whose ideal run already ends on its guard, runs off
-the field or into a wall is a finding (rules L041..L045 read the walk).
+the field or into a wall is a finding (rules L041..L047 read the walk).
 
 The walk claims nothing it cannot place: an end it cannot evaluate ideally (a colour under a
 line trace, a sonar reading that goes on to the next block) stops the walk there. A guard that
@@ -109,6 +109,9 @@ class Pose:
     heading: float
     progress: float | None = None  # along the course's line, while the robot traces it
     slack: float = 0.0  # the robot may be this much further along its way (after a `time` end)
+    # where a drive last met the course's line on black, until a trace takes it up: the block
+    # and the angle between its heading and the line (0..90 degrees)
+    met: tuple[str, float] | None = None
 
     def sensor(self, ahead: float) -> tuple[float, float]:
         h = math.radians(self.heading)
@@ -143,6 +146,8 @@ class Step:
     segment: tuple[float, float, float, float] | None = None  # a drive's axle from (x, y) to (x, y)
     joined_at_deg: float | None = None  # a trace that took the line up: its angle to the line
     failure: str | None = None  # why this step fails the run: "guard", "abort", "off the field", "never"
+    met: tuple[str, float] | None = None  # a trace that took the line up: where a drive met it
+    side: float | None = None  # ... and its sensor's offset from the line's centre, left positive
 
 
 @dataclass
@@ -187,7 +192,11 @@ class LineTrack:
         return Pose(x, y, direction(self.line, p), p)
 
     def area(self, area: Area) -> float:
-        found = stretches(self.line, area, REACH_MM)
+        """How far on the trace first enters ``area``: 0 inside it, NEVER when it does not. Where
+        the line runs through the area, where it enters it (the robot's estimate ends the block
+        there, and the next block starts from there); where it only passes within REACH_MM,
+        where it comes that near (the estimate's room)."""
+        found = stretches(self.line, area) or stretches(self.line, area, REACH_MM)
         lap = self.line.length_mm
         best = NEVER
         for enter, leave in found:
@@ -358,6 +367,8 @@ class _Moved:
     segment: tuple[float, float, float, float] | None = None
     joined_at_deg: float | None = None
     off_field: bool = False
+    met: tuple[str, float] | None = None
+    side: float | None = None
 
 
 def _trace(block: P.Block, pose: Pose, world: World) -> _Moved:
@@ -365,7 +376,7 @@ def _trace(block: P.Block, pose: Pose, world: World) -> _Moved:
     assert isinstance(m, P.Trace)
     if m.speed <= 0:
         raise Unplaceable("a trace that is not forward")
-    joined = None
+    joined = side = None
     p0 = pose.progress
     if p0 is None:
         sx, sy = pose.sensor(world.sensor_ahead_mm)
@@ -373,19 +384,23 @@ def _trace(block: P.Block, pose: Pose, world: World) -> _Moved:
         lx, ly = world.line.point_at(p0)
         if math.hypot(lx - sx, ly - sy) > SNAP_MM:
             raise Unplaceable("a trace off the line")
-        joined = abs(wrap180(pose.heading - direction(world.line, p0)))
+        along = direction(world.line, p0)
+        joined = abs(wrap180(pose.heading - along))
         if joined > BACKWARDS_DEG:
             raise Unplaceable("a trace facing back along the line")
+        h = math.radians(along)
+        side = math.cos(h) * (sy - ly) - math.sin(h) * (sx - lx)  # > 0: left of the way
     track = LineTrack(world.line, p0)
     if track.length <= 0.0:
         raise Unplaceable("a trace past the line's end")
     ends = _trace_ends(block, track, world)
     way = _first(ends, pose.slack)
+    met = pose.met if joined is not None else None
     if way is None or way.lo == NEVER:
-        return _Moved(pose, None, ends, joined_at_deg=joined)
+        return _Moved(pose, None, ends, joined_at_deg=joined, met=met, side=side)
     s = min(way.lo, track.length)
     end = replace(track.at(s), slack=_slack(pose, way))
-    return _Moved(end, way, ends, (p0, p0 + s), joined_at_deg=joined)
+    return _Moved(end, way, ends, (p0, p0 + s), joined_at_deg=joined, met=met, side=side)
 
 
 def _drive(block: P.Block, pose: Pose, world: World) -> _Moved:
@@ -410,8 +425,23 @@ def _drive(block: P.Block, pose: Pose, world: World) -> _Moved:
     off = ray.leaves_field(world)
     end = ray.at(min(s, off))
     slack = _slack(pose, way) if not stays or s < ray.length else 0.0
-    return _Moved(Pose(end.x, end.y, ray.heading, slack=slack), way, ends,
+    met = None
+    if isinstance(way.condition, P.ColorEnd) and way.condition.color == "black":
+        met = _meets(block, end, ray.heading if ray.sign > 0 else ray.heading + 180.0, world)
+    return _Moved(Pose(end.x, end.y, ray.heading, slack=slack, met=met), way, ends,
                   segment=(pose.x, pose.y, end.x, end.y), off_field=off < s)
+
+
+def _meets(block: P.Block, at: Pose, moving: float, world: World) -> tuple[str, float] | None:
+    """(the block, the angle between the way it moves and the line, 0..90 degrees) where a
+    drive's sensor finds the course's line, or None when what it found is not that line."""
+    sx, sy = at.sensor(world.sensor_ahead_mm)
+    p = world.line.progress_of(sx, sy)
+    lx, ly = world.line.point_at(p)
+    if math.hypot(lx - sx, ly - sy) > world.paint.width_mm:
+        return None  # another course's line, or a ring
+    a = abs(wrap180(moving - direction(world.line, p)))
+    return block.name, min(a, 180.0 - a)
 
 
 def _turn(block: P.Block, pose: Pose, world: World) -> _Moved:
@@ -446,7 +476,7 @@ def _turn(block: P.Block, pose: Pose, world: World) -> _Moved:
         # still find
         raise Unplaceable("a search whose sensor sweeps no colour from the ideal spot")
     return _Moved(replace(pose, heading=(pose.heading + sign * min(way.lo, abs(total))) % 360.0,
-                          progress=None), way, ends)
+                          progress=None), way, ends)  # where a drive met the line: kept
 
 
 def _swept(c: P.ColorEnd, pose: Pose, total: float, world: World) -> End:
@@ -605,7 +635,7 @@ def ideal_runs(plan: P.Plan, world: World) -> list[Run]:
             failure = _failure(item, moved, goes_to)
             way = moved.way if moved.way is not None else End(None, NEVER, NEVER)
             steps.append(Step(item, pose, moved.end, way, tuple(moved.ends), goes_to, moved.path,
-                              moved.segment, moved.joined_at_deg, failure))
+                              moved.segment, moved.joined_at_deg, failure, moved.met, moved.side))
             if failure is not None:
                 outcome = "failure"
                 break

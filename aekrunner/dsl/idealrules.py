@@ -1,4 +1,4 @@
-"""Lint rules L041..L045: what the plan's ideal run (dsl/ideal.py) shows before any real run.
+"""Lint rules L041..L047: what the plan's ideal run (dsl/ideal.py) shows before any real run.
 
 Each rule reads the ideal runs that the lint context works out once, and reports a block only
 where every run that reaches it agrees that something goes wrong there: the ideal robot already
@@ -8,16 +8,17 @@ on, or passes none of a correction's area. A real run can only do worse.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 
 from .. import plan as P
 from . import ast as A
 from .courseline import CourseLine, segment_inside, stretches
-from .ideal import NEVER, REACH_MM, End, Run, Step
+from .ideal import NEVER, REACH_MM, End, Run, Step, wrap180
 from .rules import Finding, LintContext, _paired, rule
 
 SQUARE_DEG = 60.0  # a trace that takes the line up at more than this to it overshoots it
-MARKER_EDGE_MM = 5.0  # a trace whose sensor stops this near a marker's edge has not run over it
+MARKER_EDGE_MM = 5.0  # a sensor that runs over all of a marker but this much at either edge crosses it
 
 
 def _steps(ctx: LintContext) -> dict[int, list[Step]]:
@@ -105,8 +106,8 @@ def _branch(c: P.EndCondition) -> str:
 # ---- L042 -----------------------------------------------------------------------------------
 
 
-@rule("L042", "trace-over-marker", "a line trace that runs over a gray marker, where the light "
-      "reads neither the line nor the floor",
+@rule("L042", "trace-over-marker", "a line trace whose sensor runs over a gray marker from edge "
+      "to edge, where the light reads neither the line nor the floor",
       "cross the marker with a `navigate` or `straight` and trace again after it, or end the "
       "trace before it (docs/rules/L042.md)", needs_map=True)
 def trace_over_marker(ctx: LintContext) -> Iterator[Finding]:
@@ -126,8 +127,8 @@ def trace_over_marker(ctx: LintContext) -> Iterator[Finding]:
                 continue
             p0, p1 = step.path[0] + ahead, step.path[1] + ahead
             hit = next((name for name, found in marks for enter, leave in found
-                        if _overlap(p0, p1, enter + MARKER_EDGE_MM, leave - MARKER_EDGE_MM,
-                                    line.length_mm if line.closed else None)), None)
+                        if _covers(p0, p1, enter + MARKER_EDGE_MM, leave - MARKER_EDGE_MM,
+                                   line.length_mm if line.closed else None)), None)
             if hit is not None:
                 yield _found(ctx, step, b.name_span, f"block `{b.name}` traces over the gray marker "
                                            f"\"{hit}\": on gray the light reads about the middle "
@@ -138,6 +139,12 @@ def trace_over_marker(ctx: LintContext) -> Iterator[Finding]:
 
 def _line(runs: list[Run]) -> CourseLine | None:
     return runs[0].world.line if runs and runs[0].world is not None else None
+
+
+def _covers(a0: float, a1: float, b0: float, b1: float, lap: float | None) -> bool:
+    """Whether the way a0..a1 runs over all of b0..b1 (on a lap, b shifted by a lap either way)."""
+    shifts = (0.0, lap, -lap) if lap else (0.0,)
+    return b0 <= b1 and any(a0 <= b0 + s and b1 + s <= a1 for s in shifts)
 
 
 def _overlap(a0: float, a1: float, b0: float, b1: float, lap: float | None) -> bool:
@@ -202,21 +209,87 @@ def drives_into_wall(ctx: LintContext) -> Iterator[Finding]:
 
 
 @rule("L044", "joins-line-square", "a line trace that takes the line up at more than 60 degrees "
-      "to it in the plan's ideal run", "come in at 45 degrees or less: turn before the drive that "
-      "looks for the line (docs/rules/L044.md)", needs_map=True)
+      "to it in the plan's ideal run, or where a drive met the line that square on",
+      "come in at 45 degrees or less: turn before the drive that looks for the line "
+      "(docs/rules/L044.md)", needs_map=True)
 def joins_line_square(ctx: LintContext) -> Iterator[Finding]:
     steps = _steps(ctx)
     for b, blk, _ in _nodes(ctx):
-        found = [s for s in steps.get(blk.index, ())
-                 if s.joined_at_deg is not None and s.joined_at_deg > SQUARE_DEG]
-        if found:
-            s = found[0]
-            yield _found(ctx, s, b.name_span, f"block `{b.name}` takes up the line at "
-                                       f"{s.joined_at_deg:.0f} degrees to it in the plan's ideal "
-                                       f"run: the robot heads {s.start.heading:.0f} deg at "
-                                       f"{_at(s.start.x, s.start.y)}; a balancing robot that "
-                                       f"meets the line that square on runs over it before the "
-                                       f"trace can turn")
+        for s in steps.get(blk.index, ()):
+            if s.joined_at_deg is None:
+                continue
+            at = _at(s.start.x, s.start.y)
+            if s.met is not None and s.met[1] > SQUARE_DEG and s.met[0] != b.name:
+                yield _found(ctx, s, b.name_span,
+                             f"block `{b.name}` takes up the line where block `{s.met[0]}` met it at "
+                             f"{s.met[1]:.0f} degrees to it in the plan's ideal run, and the robot "
+                             f"turned on the spot there (to {s.start.heading:.0f} deg at {at}): a "
+                             f"balancing robot that meets the line square on runs over it, and a "
+                             f"turn on the line leaves it unsettled and often on the wrong side")
+                break
+            if s.joined_at_deg > SQUARE_DEG:
+                yield _found(ctx, s, b.name_span,
+                             f"block `{b.name}` takes up the line at {s.joined_at_deg:.0f} degrees "
+                             f"to it in the plan's ideal run: the robot heads "
+                             f"{s.start.heading:.0f} deg at {at}; a balancing robot that meets the "
+                             f"line that square on runs over it before the trace can turn")
+                break
+
+
+# ---- L046 -----------------------------------------------------------------------------------
+
+
+@rule("L046", "trace-from-far-side", "a line trace that starts with its sensor on the white of "
+      "the line's other side than the edge it traces", "trace the edge on the side the robot comes "
+      "from, or aim the drive before it at that side (docs/rules/L046.md)", needs_map=True)
+def trace_from_far_side(ctx: LintContext) -> Iterator[Finding]:
+    """A left-edge trace keeps white on its left: started on the right of the line it sees white,
+    steers right to find black, away from the line."""
+    m = ctx.map
+    half = m.paint.width_mm / 2 if m is not None and m.paint is not None else 10.0
+    steps = _steps(ctx)
+    for b, blk, _ in _nodes(ctx):
+        if not isinstance(blk.method, P.Trace):
+            continue
+        edge = blk.method.edge
+        for s in steps.get(blk.index, ()):
+            if s.side is None or abs(s.side) <= half or (s.side > 0) == (edge == "left"):
+                continue
+            where = "left" if s.side > 0 else "right"
+            yield _found(ctx, s, b.name_span,
+                         f"block `{b.name}` traces the line's {edge} edge, but in the plan's ideal "
+                         f"run its sensor starts {abs(s.side):.0f} mm to the {where} of the line's "
+                         f"centre, on the white of its {where} side: the trace steers away from "
+                         f"the line to find black")
+            break
+
+
+# ---- L047 -----------------------------------------------------------------------------------
+
+AIM_BEHIND_DEG = 120.0  # a navigate whose aim is further round than this must turn about first
+
+
+@rule("L047", "aim-behind", "a `navigate` whose aim lies behind the robot when the block starts "
+      "in the plan's ideal run", "turn to face the aim first, or check the order of the blocks "
+      "(docs/rules/L047.md)", needs_map=True)
+def aim_behind(ctx: LintContext) -> Iterator[Finding]:
+    """A navigate steers on its bearing error while it drives at its speed: an aim behind the
+    robot makes it drive a loop, wider the faster it goes, through whatever is beside it."""
+    steps = _steps(ctx)
+    for b, blk, _ in _nodes(ctx):
+        m = blk.method
+        if not isinstance(m, P.Navigate):
+            continue
+        for s in steps.get(blk.index, ()):
+            bearing = math.degrees(math.atan2(m.y - s.start.y, m.x - s.start.x))
+            off = abs(wrap180(bearing - s.start.heading))
+            if off > AIM_BEHIND_DEG and math.hypot(m.x - s.start.x, m.y - s.start.y) > REACH_MM:
+                yield _found(ctx, s, b.name_span,
+                             f"block `{b.name}` aims {off:.0f} degrees away from where the robot "
+                             f"faces in the plan's ideal run (it heads {s.start.heading:.0f} deg at "
+                             f"{_at(s.start.x, s.start.y)}, the aim is at {_at(m.x, m.y)}): it "
+                             f"must turn about while it drives, in a loop")
+                break
 
 
 # ---- L045 -----------------------------------------------------------------------------------

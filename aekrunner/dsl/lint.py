@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from . import ast as A
-from . import idealrules  # noqa: F401 - registers rules L041..L045
+from . import idealrules  # noqa: F401 - registers rules L041..L047
 from .compile import compile_plan
 from .diagnostics import Diagnostic, Reporter, sort_key
 from .load import Loaded
@@ -144,6 +144,7 @@ def lint_loaded(loaded: Loaded, facts: MapFacts | None = None,
     quiet = suppressions(checked.strategy.comments)
     seen: set[tuple] = set()
     reported: list[tuple[str, int]] = []  # where the rules that judge blocks alone found something
+    ideal_at: set[tuple[str, int]] = set()  # where a finding of the ideal run was reported
     for code, rule in sorted(RULES.items()):
         if not config.enabled(code, loaded.path) or (rule.needs_map and facts is None) \
                 or (rule.needs_robot and robot is None):
@@ -153,7 +154,7 @@ def lint_loaded(loaded: Loaded, facts: MapFacts | None = None,
             at = (span.file, span.line)
             if at in quiet and ((codes := quiet[at]) is None or code in codes):
                 continue
-            if finding.upstream is not None and (at in reported or any(
+            if finding.upstream is not None and (at in reported or at in ideal_at or any(
                     f == file and first <= line <= last
                     for f, first, last in finding.upstream for file, line in reported)):
                 continue  # another rule faults this line, or a block the ideal run went through
@@ -163,6 +164,8 @@ def lint_loaded(loaded: Loaded, facts: MapFacts | None = None,
             seen.add(key)
             if finding.upstream is None:
                 reported.append(at)
+            else:
+                ideal_at.add(at)  # one finding of the ideal run per line
             rep.warn(code, finding.node, finding.message, help=finding.help or rule.help,
                      detail=rule.summary)
     return sorted(list(loaded.diagnostics) + rep.diagnostics, key=sort_key)

@@ -78,7 +78,7 @@ class Finding:
     node: A.Node | A.Span
     message: str
     help: str | None = None  # this finding's own help, in place of the rule's
-    # a finding of the ideal run (rules L041..L045): the (file, first line, last line) of the
+    # a finding of the ideal run (rules L041..L047): the (file, first line, last line) of the
     # blocks its run went through to get there. It is left out when another rule reports
     # something there: the ideal run assumes that those blocks are right.
     upstream: tuple[tuple[str, int, int], ...] | None = None
@@ -118,7 +118,7 @@ class LintContext:
         return next((f for f in b.fields if f.kind == kind), None)
 
     def ideal_runs(self) -> list[Run]:
-        """The plan's ideal runs on the map (dsl/ideal.py), worked out once for rules L041..L045;
+        """The plan's ideal runs on the map (dsl/ideal.py), worked out once for rules L041..L047;
         none without a plan, a map with the strategy's course, or its paint."""
         if self._ideal is None:
             self._ideal = (_ideal_runs(self),)
@@ -1557,7 +1557,9 @@ class _AlongLine:
                 for run in ctx.ideal_runs() for step in run.steps
                 if step.block.index == blk.index and step.path is not None]
         best = min(ways, key=lambda w: w[0], default=None)
-        return best if best is not None and best[0] < NEVER else None
+        if best is None or best[0] == NEVER or (self.line.closed and best[0] > self.line.length_mm / 2):
+            return None  # never, or round the lap again: an area behind is rule L041's to report
+        return best
 
 
 SPEED_FILTER_A_R = 0.996

@@ -60,15 +60,18 @@ def test_a_drive_towards_the_line_sees_black_where_its_sensor_reaches_the_line(y
 
 
 @given(st.floats(0.0, 1500.0), st.floats(1.0, 400.0))
-def test_a_trace_reaches_an_area_ahead_where_the_line_comes_within_reach(start, ahead):
-    """An area across the line `ahead` mm on is reached REACH_MM before its edge; one behind on
-    an open line, never."""
+def test_a_trace_reaches_an_area_where_the_line_enters_it_or_first_comes_within_reach(start, ahead):
+    """An area across the line `ahead` mm on is reached where the line enters it; one beside the
+    line, 20 mm off it, REACH_MM before its edge (the estimate's room); one behind on an open
+    line, never."""
     track = LineTrack(LINE, start)
-    x = start + ahead + REACH_MM
+    x = start + ahead
     if x + 50.0 > 2000.0:
         return
-    area = RectArea(x, 400.0, x + 50.0, 600.0)
-    assert track.area(area) == pytest.approx(ahead, abs=1e-6)
+    assert track.area(RectArea(x, 400.0, x + 50.0, 600.0)) == pytest.approx(ahead, abs=1e-6)
+    if ahead > REACH_MM:
+        beside = RectArea(x, 520.0, x + 50.0, 600.0)
+        assert track.area(beside) == pytest.approx(ahead - REACH_MM, abs=1e-6)
     if start > 200.0:
         behind = RectArea(0.0, 400.0, start - REACH_MM - 60.0, 600.0)
         assert track.area(behind) == math.inf
@@ -77,8 +80,9 @@ def test_a_trace_reaches_an_area_ahead_where_the_line_comes_within_reach(start, 
 def test_a_trace_inside_its_area_ends_at_once_and_a_lap_comes_round_to_one_behind():
     lap = CourseLine(((0.0, 0.0, 0.0), (1000.0, 1000.0, 0.0), (2000.0, 0.0, 0.0)), closed=True)
     assert LineTrack(lap, 500.0).area(CircleArea(500.0, 0.0, 20.0)) == 0.0
-    # 200 mm behind the start, past x 300 on the way out: reached on the way back, at progress 1700
-    assert LineTrack(lap, 500.0).area(CircleArea(300.0, 0.0, 10.0)) == pytest.approx(1700 - 500 - 60)
+    # 200 mm behind the start, past x 300 on the way out: reached on the way back, at progress
+    # 1690, where the line enters the circle round x 300
+    assert LineTrack(lap, 500.0).area(CircleArea(300.0, 0.0, 10.0)) == pytest.approx(1690 - 500)
 
 
 def _time(ms: float, lo: float, hi: float) -> End:

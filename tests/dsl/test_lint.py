@@ -46,19 +46,34 @@ def findings(body: str, facts: MapFacts | None = FACTS):
 
 STOP = 'section main {\n  block "b" stop { until time 1 s }\n}'
 
-# the ideal run (L041): trace to x 250, turn north, and drive until an area (%s)
+# the ideal run (L041): trace to x 300, turn north, and drive until an area (%s)
 IDEAL = (LIGHT + 'section main {\n  block "a" trace left { speed 50 pd 1 1\n'
          '    until { area rect (300 mm, 400 mm) .. (400 mm, 600 mm)\n    time 9 s -> abort } }\n'
          '  block "t" turn to 90 deg { speed 30 }\n'
          '  block "n" straight { speed 30 until { area %s\n'
          '    time 9 s -> abort } }\n  block "s" stop { until time 1 s -> finish }\n}')
 # L043: trace to an area at x %s, then navigate into the garage (x 1800..1950, y 600..800; its door,
-# y 600, faces -y): from x 1700 the way runs through its west wall, from x 1820 through the door
+# y 600, faces -y): from x 1650 the way runs through its west wall, from x 1870 through the door
 INTO_GARAGE = (LIGHT + 'section main {\n  block "a" trace left { speed 50 pd 1 1\n'
                '    until { area rect (%s, 400 mm) .. (1880 mm, 600 mm)\n    time 20 s -> abort } }\n'
                '  block "in" navigate to (1875 mm, 700 mm) { speed 30 pd 1 1\n'
                '    until { area rect (1850 mm, 650 mm) .. (1900 mm, 750 mm)\n    time 9 s -> abort } }\n'
                '  block "s" stop { until time 1 s -> finish }\n}')
+# L046: trace to x 450, drive 30 mm north of the line, and trace its %s edge (left: the north)
+SIDE = (LIGHT + 'section main {\n  block "a" trace left { speed 50 pd 1 1\n'
+        '    until { area rect (500 mm, 400 mm) .. (600 mm, 600 mm)\n    time 9 s -> abort } }\n'
+        '  block "t" turn to 90 deg { speed 30 }\n'
+        '  block "u" straight { speed 30 until { distance 30 mm\n    time 9 s -> abort } }\n'
+        '  block "v" turn to 0 deg { speed 30 }\n'
+        '  block "w" straight { speed 30 until { distance 100 mm\n    time 9 s -> abort } }\n'
+        '  block "j" %s { speed 20 pd 1 1 until { distance 200 mm\n    time 9 s -> abort } }\n'
+        '  block "s" stop { until time 1 s -> finish }\n}')
+# L047: trace to x 950, then navigate back to x 300 (%s: a turn to face it first)
+BEHIND_AIM = (LIGHT + 'section main {\n  block "a" trace left { speed 50 pd 1 1\n'
+              '    until { area rect (1000 mm, 400 mm) .. (1100 mm, 600 mm)\n    time 9 s -> abort } }\n'
+              '%s  block "back" navigate to (300 mm, 500 mm) { speed 30 pd 1 1\n'
+              '    until { area circle (300 mm, 500 mm) r 40 mm\n    time 9 s -> abort } }\n'
+              '  block "s" stop { until time 1 s -> finish }\n}')
 # L044: 100 mm north of the line, turn to %s, find the line, and trace it: square on at 270 deg
 SQUARE_JOIN = (LIGHT + 'section main {\n  block "a" trace left { speed 50 pd 1 1\n'
                '    until { area rect (500 mm, 400 mm) .. (600 mm, 600 mm)\n    time 9 s -> abort } }\n'
@@ -302,7 +317,7 @@ CASES = [
      "  half_tread 88 mm\n}\n" + STOP),
     ("L041",  # north from x 250: the area straight ahead is met, the one far east never
      IDEAL % "rect (1500 mm, 650 mm) .. (1600 mm, 750 mm)", 10, 5,
-     IDEAL % "rect (200 mm, 650 mm) .. (300 mm, 750 mm)"),
+     IDEAL % "rect (250 mm, 650 mm) .. (350 mm, 750 mm)"),
     ("L042",  # the trace's sensor runs over the marker at x 1200..1300, or stops before it
      LIGHT + 'section main {\n  block "a" trace left { speed 50 pd 1 1\n'
              '    until { area rect (1500 mm, 400 mm) .. (1600 mm, 600 mm)\n    time 20 s -> abort } }\n'
@@ -311,8 +326,11 @@ CASES = [
      LIGHT + 'section main {\n  block "a" trace left { speed 50 pd 1 1\n'
              '    until { area rect (1000 mm, 400 mm) .. (1100 mm, 600 mm)\n    time 20 s -> abort } }\n'
              '  block "s" stop { until time 1 s -> finish }\n}'),
-    ("L043", INTO_GARAGE % "1750 mm", 8, 9, INTO_GARAGE % "1870 mm"),
+    ("L043", INTO_GARAGE % "1650 mm", 8, 9, INTO_GARAGE % "1870 mm"),
     ("L044", SQUARE_JOIN % "270 deg", 14, 9, SQUARE_JOIN % "315 deg"),
+    ("L046", SIDE % "trace right", 14, 9, SIDE % "trace left"),
+    ("L047", BEHIND_AIM % "", 8, 9,
+     BEHIND_AIM % '  block "t" turn to 180 deg { speed 30 pd 3 0 until time 4 s }\n'),
     ("L045",  # K lies further on than the block runs
      LIGHT + 'correction K { x 1250 mm  within rect (1240 mm, 400 mm) .. (1260 mm, 600 mm) }\n'
              'section main {\n  block "a" trace left { speed 50 pd 1 1 correct K\n'
@@ -1258,7 +1276,7 @@ SILENT_MUTANTS = [
       '      distance SEE_D3\n'
       '      time 4 s\n'),
      'swap-blocks: seesaw: blocks "反転直前減速" and "シーソー降り" swapped'),
-    (('L041', 'L045'), 'in_2010.aek',
+    ('L041', 'in_2010.aek',
      ('      area rect (1550 mm, 1250 mm) .. (1900 mm, 1320 mm)\n',
       '      area rect (600 mm, 2050 mm) .. (840 mm, 2450 mm)\n'),
      'area-from-previous: bottom."G線～バンプ手前": `rect (1550 mm, 1250 mm) .. (1900 mm, 1320 mm)` -> '
@@ -1282,7 +1300,9 @@ SILENT_MUTANTS = [
       '    until area circle LOOP_STOP r 30 mm\n'),
      'area-from-previous: left_side."左直線": `rect (0 mm, 400 mm) .. (700 mm, 800 mm)` -> `circle '
      'LOOP_STOP r 30 mm`'),
-    ('L042', 'out_2010.aek',
+    # swapped, the slope's trace runs over the marker first (L042), and the navigate that was
+    # meant to cross the marker aims back at it from the top of the slope (L047)
+    (('L042', 'L047'), 'out_2010.aek',
      ('  block "坂道前マーカー" navigate to (4600 mm, 1723 mm) {\n'
       '    speed 60\n'
       '    pd    0.8 10.0\n'
@@ -1356,6 +1376,101 @@ SILENT_MUTANTS = [
      ('const LOOP_CENTER  = (207 mm, 3375 mm)\n',
       'const LOOP_CENTER  = (414 mm, 3375 mm)\n'),
      'number-length: const LOOP_CENTER: `207 mm` -> `414 mm` (x2)'),
+    # the same, from the campaign's second sample (benchmarks/mutants.py --seed 2)
+    ('L041', 'out_2010.aek',
+     ('  block "ガレージ手前まで" trace right {\n'
+      '    speed   40\n'
+      '    correct E, N\n'
+      '    until area rect (3580 mm, 1500 mm) .. (3620 mm, 1850 mm)\n'
+      '  }\n'
+      '  block "ガレージ前減速" trace right {\n'
+      '    speed 20\n'
+      '    until area rect (3510 mm, 1500 mm) .. (3550 mm, 1850 mm)\n',
+      '  block "ガレージ前減速" trace right {\n'
+      '    speed 20\n'
+      '    until area rect (3510 mm, 1500 mm) .. (3550 mm, 1850 mm)\n'
+      '  }\n'
+      '  block "ガレージ手前まで" trace right {\n'
+      '    speed   40\n'
+      '    correct E, N\n'
+      '    until area rect (3580 mm, 1500 mm) .. (3620 mm, 1850 mm)\n'),
+     'swap-blocks: garage: blocks "ガレージ手前まで" and "ガレージ前減速" swapped'),
+    ('L046', 'out_2010.aek',
+     ('  block "ループ手前再捕捉" trace left {\n',
+      '  block "ループ手前再捕捉" trace right {\n'),
+     'method: seesaw."ループ手前再捕捉": `trace left` -> `trace right`'),
+    ('L044', 'in_2010.aek',
+     ('  block "南西へ向く" turn to 225 deg {\n'
+      '    speed     60\n'
+      '    pd        3.0 0.0\n'
+      '    tolerance 3 deg\n'
+      '    until time 3 s\n'
+      '  }\n'
+      '  block "G線へ" straight {\n'
+      '    speed 20\n'
+      '    until {\n'
+      '      color black for 2\n'
+      '      distance 350 mm -> recover\n'
+      '    }\n',
+      '  block "G線へ" straight {\n'
+      '    speed 20\n'
+      '    until {\n'
+      '      color black for 2\n'
+      '      distance 350 mm -> recover\n'
+      '    }\n'
+      '  }\n'
+      '  block "南西へ向く" turn to 225 deg {\n'
+      '    speed     60\n'
+      '    pd        3.0 0.0\n'
+      '    tolerance 3 deg\n'
+      '    until time 3 s\n'),
+     'swap-blocks: route_back: blocks "南西へ向く" and "G線へ" swapped'),
+    ('L044', 'out_2010.aek',
+     ('  block "ループ脱出" turn to EXIT_HEADING {\n'
+      '    speed     40\n'
+      '    tolerance 3 deg\n'
+      '    until time 4 s\n'
+      '  }\n'
+      '  block "ライン復帰" straight {\n'
+      '    speed REJOIN\n'
+      '    until {\n'
+      '      color black for 2\n'
+      '      distance 700 mm -> recover\n'
+      '    }\n',
+      '  block "ライン復帰" straight {\n'
+      '    speed REJOIN\n'
+      '    until {\n'
+      '      color black for 2\n'
+      '      distance 700 mm -> recover\n'
+      '    }\n'
+      '  }\n'
+      '  block "ループ脱出" turn to EXIT_HEADING {\n'
+      '    speed     40\n'
+      '    tolerance 3 deg\n'
+      '    until time 4 s\n'),
+     'swap-blocks: seesaw: blocks "ループ脱出" and "ライン復帰" swapped'),
+    ('L047', 'out_2010.aek',
+     ('  block "坂道降り" navigate to SLOPE_AIM {\n'
+      '    speed 60\n'
+      '    pd    0.8 10.0\n'
+      '    until area rect (3700 mm, 1500 mm) .. (3860 mm, 1900 mm)'
+      '  # off the down ramp (its foot: x 3880)\n'
+      '  }\n'
+      '  block "ガレージ手前まで" trace right {\n'
+      '    speed   40\n'
+      '    correct E, N\n'
+      '    until area rect (3580 mm, 1500 mm) .. (3620 mm, 1850 mm)\n',
+      '  block "ガレージ手前まで" trace right {\n'
+      '    speed   40\n'
+      '    correct E, N\n'
+      '    until area rect (3580 mm, 1500 mm) .. (3620 mm, 1850 mm)\n'
+      '  }\n'
+      '  block "坂道降り" navigate to SLOPE_AIM {\n'
+      '    speed 60\n'
+      '    pd    0.8 10.0\n'
+      '    until area rect (3700 mm, 1500 mm) .. (3860 mm, 1900 mm)'
+      '  # off the down ramp (its foot: x 3880)\n'),
+     'swap-blocks: garage: blocks "坂道降り" and "ガレージ手前まで" swapped'),
 ]
 
 
