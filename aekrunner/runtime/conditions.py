@@ -23,7 +23,7 @@ from mypy_extensions import mypyc_attr
 
 from .. import plan as P
 from .geometry import Region
-from .light import COLOR_CODES
+from .light import COLOR_CODES, sum_in_order
 
 if TYPE_CHECKING:
     from .state import SharedState
@@ -225,8 +225,8 @@ class StepCondition(Condition):
         i += 1
         if i == n_win:
             i = 0
-            self._s = sum(buf)
-            self._ss = sum(b * b for b in buf)
+            self._s = sum_in_order(buf)
+            self._ss = sum_in_order([b * b for b in buf])
         self._i = i
         if self._n < n_win:
             self._n += 1

@@ -19,6 +19,15 @@ COLOR_NAMES: tuple[str, ...] = ("white", "gray", "black")
 COLOR_CODES: dict[str, int] = {name: code for code, name in enumerate(COLOR_NAMES)}
 
 
+def sum_in_order(values: list[float]) -> float:
+    """The left-to-right sum of ``values``, one rounding per addition. Why not `sum()`: from
+    Python 3.12 on, `sum()` of floats compensates its rounding, so the runtime's trace would
+    depend on the Python it runs on, and would no longer be the portable C runtime's."""
+    total = 0.0
+    for v in values:
+        total += v
+    return total
+
 class MovingAverage:
     """Mean of the last `window` samples (fewer until the window has filled).
 
@@ -53,7 +62,7 @@ class MovingAverage:
         i += 1
         if i == self.window:
             i = 0
-            self._sum = sum(buf)
+            self._sum = sum_in_order(buf)
         self._i = i
         if self._n < self.window:
             self._n += 1

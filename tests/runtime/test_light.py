@@ -1,6 +1,12 @@
 """Moving average, normalisation and colour classification."""
 
+import functools
+import math
+import operator
+
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from aekrunner.runtime.light import (
     BLACK,
@@ -10,6 +16,7 @@ from aekrunner.runtime.light import (
     WHITE,
     LightCalibration,
     MovingAverage,
+    sum_in_order,
 )
 
 
@@ -91,3 +98,19 @@ def test_calibration_errors():
         LightCalibration(500, 500)
     with pytest.raises(ValueError):
         LightCalibration(400, 800, gray=900)
+
+
+@given(st.lists(st.floats(-1e6, 1e6), max_size=64))
+def test_sum_in_order_rounds_once_per_addition_on_every_python(values):
+    """The moving average's sum after a lap is the plain left-to-right one (Python 3.12's `sum()`
+    compensates; the runtime and the C runtime must not depend on it)."""
+    assert sum_in_order(values) == functools.reduce(operator.add, values, 0.0)
+
+
+def test_sum_in_order_does_not_compensate_and_the_mean_keeps_it():
+    lap = [1e16, 1.0, -1e16]
+    assert sum_in_order(lap) == 0.0 and math.fsum(lap) == 1.0
+    avg = MovingAverage(3)
+    for v in lap:
+        mean = avg.add(v)
+    assert mean == 0.0  # the lap's sum, recomputed in order: the 1.0 is rounded away
