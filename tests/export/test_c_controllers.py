@@ -17,18 +17,35 @@ import itertools
 import math
 import random
 import re
-import struct
-import subprocess
 from collections.abc import Callable
-from ctypes import POINTER, byref, c_char_p, c_double, c_int, c_int32
-from pathlib import Path
+from ctypes import POINTER, byref, c_int
 
 import pytest
+from c_helpers import bits, code_only, load_library, same
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from aekrunner import plan as P
-from aekrunner.export.cbuild import FLAGS, RUNTIME_DIR, NoCompiler, build, compiler
+from aekrunner.export.cbuild import RUNTIME_DIR
+from aekrunner.export.cstructs import (
+    CController,
+    CLineTrace,
+    CMethod,
+    CNavigateMethod,
+    CNavigateTo,
+    CRamp,
+    CRamped,
+    CScan,
+    CScanMethod,
+    CState,
+    CStraight,
+    CStraightMethod,
+    CTraceMethod,
+    CTurn,
+    CTurnMethod,
+    CWindow,
+    real,
+)
 from aekrunner.runtime.controllers import (
     CONTROLLERS,
     Controller,
@@ -43,7 +60,6 @@ from aekrunner.runtime.controllers import (
 from aekrunner.runtime.state import FIELDS, SharedState
 
 SOURCES = [RUNTIME_DIR / n for n in ("aek_controllers.c", "aek_geometry.c", "aek_state.c")]
-OWN = [RUNTIME_DIR / "aek_controllers.c", RUNTIME_DIR / "aek_controllers.h"]
 
 OK, E_KIND, E_EDGE, E_DIRECTION, E_RAMP, E_NO_SPEED, E_DOMAIN = range(7)
 KINDS = {"trace": 0, "navigate": 1, "turn": 2, "straight": 3, "stop": 4, "scan": 5}
@@ -55,103 +71,6 @@ OTHER = 7  # an edge, direction or `by` that is neither
 def props(examples: int) -> settings:
     return settings(max_examples=examples, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
-
-real = c_double
-
-
-# ---- ctypes mirrors of the C structs --------------------------------------------------------------
-
-class CState(ctypes.Structure):
-    _fields_ = [("time_ms", c_int32), *[(n, real) for n in (
-        "forward", "turn", "pwm_offset", "gyro", "gyro_offset", "pitch", "enc_left", "enc_right",
-        "battery_mv")], ("pwm_left", c_int), ("pwm_right", c_int), *[(n, real) for n in (
-            "x", "y", "heading", "distance", "min_x", "max_x", "min_y", "max_y", "light_raw",
-            "light_smooth", "light_norm")], ("color", c_int), ("sonar_mm", real),
-        ("scan_active", c_int), ("scan_seq", c_int32), ("scan_start_heading", real),
-        ("scan_hits", c_int32)]
-
-
-class CWindow(ctypes.Structure):
-    _fields_ = [("from_deg", real), ("to_deg", real)]
-
-
-class CTraceMethod(ctypes.Structure):
-    _fields_ = [("edge", c_int), *[(n, real) for n in ("speed", "p", "i", "d", "target")]]
-
-
-class CNavigateMethod(ctypes.Structure):
-    _fields_ = [(n, real) for n in ("x", "y", "speed", "p", "i", "d")]
-
-
-class CTurnMethod(ctypes.Structure):
-    _fields_ = [("relative", c_int), *[(n, real) for n in ("angle_deg", "speed", "tolerance_deg", "p")]]
-
-
-class CStraightMethod(ctypes.Structure):
-    _fields_ = [(n, real) for n in ("speed", "p", "d")]
-
-
-class CScanMethod(ctypes.Structure):
-    _fields_ = [("direction", c_int), ("speed", real), ("range_mm", real), ("detect", POINTER(CWindow)),
-                ("n_detect", c_int)]
-
-
-class CMethodAs(ctypes.Union):
-    _fields_ = [("trace", CTraceMethod), ("navigate", CNavigateMethod), ("turn", CTurnMethod),
-                ("straight", CStraightMethod), ("scan", CScanMethod)]
-
-
-class CMethod(ctypes.Structure):
-    _fields_ = [("kind", c_int), ("label", c_char_p), ("as", CMethodAs)]
-
-
-class CRamp(ctypes.Structure):
-    _fields_ = [("to", real), ("over", real), ("by", c_int)]
-
-
-class CLineTrace(ctypes.Structure):
-    _fields_ = [*[(n, real) for n in ("speed", "target", "p", "i", "d", "edge_sign")],
-                ("polarity", c_int), ("turn_limit", real), ("prev", real), ("sum", real), ("fresh", c_int)]
-
-
-class CNavigateTo(ctypes.Structure):
-    _fields_ = [*[(n, real) for n in ("tx", "ty", "speed", "p", "d", "turn_limit", "prev")], ("fresh", c_int)]
-
-
-class CTurn(ctypes.Structure):
-    _fields_ = [("angle", real), ("relative", c_int), ("speed", real), ("tolerance", real), ("p", real),
-                ("finished", c_int), ("goal", real)]
-
-
-class CStraight(ctypes.Structure):
-    _fields_ = [(n, real) for n in ("speed", "p", "d", "turn_limit", "hold", "prev")]
-
-
-class CScan(ctypes.Structure):
-    _fields_ = [("speed", real), ("direction", c_int)]
-
-
-class CRamped(ctypes.Structure):
-    _fields_ = [("start_speed", real), ("to", real), ("over", real), ("by_distance", c_int),
-                ("finished", c_int), ("at0", real)]
-
-
-class CControllerAs(ctypes.Union):
-    _fields_ = [("trace", CLineTrace), ("navigate", CNavigateTo), ("turn", CTurn),
-                ("straight", CStraight), ("scan", CScan)]
-
-
-class CController(ctypes.Structure):
-    _fields_ = [("kind", c_int), ("ramped", c_int), ("ramp", CRamped), ("as", CControllerAs)]
-
-
-MIRRORS: dict[str, type[ctypes.Structure]] = {
-    "aek_state": CState, "aek_window": CWindow, "aek_trace_method": CTraceMethod,
-    "aek_navigate_method": CNavigateMethod, "aek_turn_method": CTurnMethod,
-    "aek_straight_method": CStraightMethod, "aek_scan_method": CScanMethod, "aek_method": CMethod,
-    "aek_ramp": CRamp, "aek_line_trace": CLineTrace, "aek_navigate_to": CNavigateTo, "aek_turn": CTurn,
-    "aek_straight": CStraight, "aek_scan": CScan, "aek_ramped": CRamped, "aek_controller": CController,
-}
 
 S, C = POINTER(CState), POINTER(CController)
 SIGNATURES: dict[str, tuple[object, ...]] = {  # name: (restype, *argtypes)
@@ -193,60 +112,12 @@ SIGNATURES: dict[str, tuple[object, ...]] = {  # name: (restype, *argtypes)
 }
 
 
-def _paths(mirror: type[ctypes.Structure | ctypes.Union], prefix: str = "",
-           base: int = 0) -> list[tuple[str, int, int]]:
-    """(member designator, offset, size) of every field, nested structs and unions included."""
-    out = []
-    for name, kind, *_ in mirror._fields_:
-        path, offset = prefix + name, base + getattr(mirror, name).offset
-        out.append((path, offset, ctypes.sizeof(kind)))
-        if isinstance(kind, type) and issubclass(kind, ctypes.Structure | ctypes.Union):
-            out.extend(_paths(kind, path + ".", offset))
-    return out
-
-
-def _layout_source() -> str:
-    """C that reports sizeof and offsetof for every mirrored struct and nested member, so a ctypes
-    mirror that drifts from the header fails loudly instead of reading the wrong bytes."""
-    lines = ["#include <stddef.h>", '#include "aek_controllers.h"']
-    for cname, mirror in MIRRORS.items():
-        lines.append(f"size_t layout_{cname}__size(void) {{ return sizeof({cname}); }}")
-        for k, (path, _, _) in enumerate(_paths(mirror)):
-            lines.append(f"size_t layout_{cname}_{k}_off(void) {{ return offsetof({cname}, {path}); }}")
-            lines.append(f"size_t layout_{cname}_{k}_size(void) {{ return sizeof((({cname} *)0)->{path}); }}")
-    return "\n".join(lines) + "\n"
-
-
 @pytest.fixture(scope="module")
-def lib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
-    probe = tmp_path_factory.mktemp("layout") / "aek_controllers_layout.c"
-    probe.write_text(_layout_source(), encoding="utf-8")
-    try:
-        path = build([*SOURCES, probe], "aek_controllers_test")
-    except NoCompiler as e:  # the C runtime's tests must not pass silently without a compiler
-        pytest.fail(f"the C runtime cannot be tested: {e}")
-    dll = ctypes.CDLL(str(path))
-    for name, (restype, *argtypes) in SIGNATURES.items():
-        fn = getattr(dll, name)
-        fn.restype = restype
-        fn.argtypes = argtypes
-    return dll
+def lib() -> ctypes.CDLL:
+    return load_library(SOURCES, "aek_controllers_test", SIGNATURES)
 
 
 # ---- comparison -----------------------------------------------------------------------------------
-
-def bits(x: float) -> bytes:
-    return struct.pack("<d", x)
-
-
-def same(py: float, c: float, what: str = "") -> None:
-    """Bit-identical doubles (so -0.0 is not 0.0), except that any NaN matches any NaN: a NaN's
-    sign and payload depend on which operand the hardware propagates, which IEEE 754 leaves open,
-    and CPython's atan2 returns its own NaN."""
-    if math.isnan(py) and math.isnan(c):
-        return
-    assert bits(py) == bits(c), f"{what}: Python {py!r} ({bits(py).hex()}) != C {c!r} ({bits(c).hex()})"
-
 
 STATE_INTS = ("time_ms", "pwm_left", "pwm_right", "color", "scan_active", "scan_seq")
 STATE_REALS = tuple(f for f in FIELDS if f not in STATE_INTS and f != "scan_hits")
@@ -299,7 +170,7 @@ def same_controller(lib: ctypes.CDLL, py: Controller, c: CController, where: str
 
 # ---- plan methods for both sides ------------------------------------------------------------------
 
-class CPlan:
+class CMethodTables:
     """A plan method and ramp as the C tables hold them (and the arrays they point to)."""
 
     def __init__(self, m: P.Method, ramp: P.SpeedRamp | None) -> None:
@@ -361,7 +232,7 @@ class Pair:
                  pose: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> None:
         self.lib = lib
         self.code, py = py_from_plan(m, ramp, polarity)
-        self.plan = CPlan(m, ramp)
+        self.plan = CMethodTables(m, ramp)
         self.c = CController()
         assert self.plan.from_plan(lib, self.c, polarity) == self.code
         if py is None:  # a plain stop is left behind
@@ -554,7 +425,7 @@ def test_any_floats_match_python_and_its_errors(lib, m, ramp, polarity, ticks, s
 def test_from_plan_refuses_what_python_refuses(lib, m, ramp, polarity):
     code, _ = py_from_plan(m, ramp, polarity)
     c = CController()
-    assert CPlan(m, ramp).from_plan(lib, c, polarity) == code
+    assert CMethodTables(m, ramp).from_plan(lib, c, polarity) == code
     expect_edge = isinstance(m, P.Trace) and m.edge not in SIDES
     expect_ramp = ramp is not None and not ramp.over > 0
     assert code == (E_EDGE if expect_edge else E_RAMP if expect_ramp else OK)
@@ -684,9 +555,9 @@ def test_turn_reaches_its_tolerance(lib):
     assert getattr(full.c, "as").turn.goal == 370.0
     full.update()
     assert full.cs.turn == 30.0
-    m = CPlan(P.Turn("t", True, 360.0, 30.0, 2.0, 1.0), None).m
+    m = CMethodTables(P.Turn("t", True, 360.0, 30.0, 2.0, 1.0), None).m
     assert lib.aek_method_ends_itself(byref(m)) == 1
-    assert lib.aek_method_ends_itself(byref(CPlan(P.Stop("s"), None).m)) == 0
+    assert lib.aek_method_ends_itself(byref(CMethodTables(P.Stop("s"), None).m)) == 0
 
 
 def test_a_ramps_speed_halfway(lib):
@@ -771,7 +642,7 @@ def test_stop_and_errors(lib):
         assert Pair(lib, P.Stop("s"), P.SpeedRamp(1.0, over, "time"), 1).code == E_RAMP
     assert Pair(lib, P.Trace("t", "middle", 1.0, 1.0, 0.0, 0.0, 1.0), P.SpeedRamp(1.0, 0.0, "time"),
                 1).code == E_EDGE  # Python fails on the edge first
-    unknown = CPlan(P.Stop("s"), None)
+    unknown = CMethodTables(P.Stop("s"), None)
     unknown.m.kind = 42
     c = CController()
     assert unknown.from_plan(lib, c, 1) == E_KIND and (c.kind, c.ramped) == (KINDS["stop"], 0)
@@ -832,55 +703,11 @@ def test_per_class_functions_match_python(lib):
         same_fields(sty, st_, *LAYOUT[Straight][1:], where=f"straight {heading}")
 
 
-# ---- the C itself ---------------------------------------------------------------------------------
-
-def test_a_c_compiler_is_present():
-    try:
-        compiler()
-    except NoCompiler as e:
-        pytest.fail(str(e))
-
-
-def test_struct_mirrors_match_the_header(lib):
-    for cname, mirror in MIRRORS.items():
-        size = getattr(lib, f"layout_{cname}__size")
-        size.restype = ctypes.c_size_t
-        assert size() == ctypes.sizeof(mirror), cname
-        for k, (path, offset, nbytes) in enumerate(_paths(mirror)):
-            off = getattr(lib, f"layout_{cname}_{k}_off")
-            sz = getattr(lib, f"layout_{cname}_{k}_size")
-            off.restype = sz.restype = ctypes.c_size_t
-            assert (off(), sz()) == (offset, nbytes), f"{cname}.{path}"
-
-
-def _code_only(text: str) -> str:
-    """The C text without comments and string literals (a comment may say "no malloc")."""
-    text = re.sub(r"/\*.*?\*/", " ", text, flags=re.S)
-    text = re.sub(r"//[^\n]*", " ", text)
-    return re.sub(r'"(?:\\.|[^"\\])*"', '""', text)
-
-
-FORBIDDEN = ("malloc", "calloc", "realloc", "free", "alloca", "printf", "fprintf", "sprintf",
-             "snprintf", "puts", "fputs", "putchar", "exit", "abort")
-
-
-@pytest.mark.parametrize("path", OWN, ids=lambda p: p.name)
-def test_no_heap_no_stdio_no_mutable_statics(path: Path):
-    text = path.read_text(encoding="utf-8")
-    for name in ("malloc", "free", "printf", "fprintf", "puts"):  # not even in a comment
-        assert not re.search(rf"\b{name}\b", text), f"{path.name} mentions {name}"
-    code = _code_only(text)
-    for name in FORBIDDEN:
-        assert not re.search(rf"\b{name}\b", code), f"{path.name} uses {name}"
-    includes = set(re.findall(r"#\s*include\s*[<\"]([^>\"]+)[>\"]", code))
-    assert includes <= {"aek_real.h", "aek_state.h", "aek_partition.h", "aek_geometry.h",
-                        "aek_controllers.h", "math.h", "float.h"}, includes
-    assert not re.findall(r"\bstatic\s+(?!const\b)[^;(){}]*;", code), f"{path.name} has static state"
-
+# ---- the C itself (the probe, the hygiene and the strict builds: test_c_hygiene.py) ----------
 
 def test_no_recursion():
     """The call graph of the module's functions has no cycle (a ramp's inner is never a ramp)."""
-    code = _code_only((RUNTIME_DIR / "aek_controllers.c").read_text(encoding="utf-8"))
+    code = code_only((RUNTIME_DIR / "aek_controllers.c").read_text(encoding="utf-8"))
     heads = list(re.finditer(r"^(?:static\s+)?(?:const\s+)?\w+\s+\**(\w+)\(([^;{}]*)\)\s*\{", code, re.M))
     assert len(heads) > 30
     names = [h.group(1) for h in heads]
@@ -901,24 +728,3 @@ def test_no_recursion():
     for name in names:
         visit(name, ())
     assert "inner_update" in calls["aek_controller_update"]
-
-
-@pytest.mark.parametrize("real_type", ["-DAEK_REAL_DOUBLE", "-UAEK_REAL_DOUBLE"])
-def test_compiles_alone_without_state_or_calls_out(real_type, tmp_path):
-    """Compiled alone and strict (also with `real` as float, the robot's build, where no value may
-    be promoted to double): no VLA, no data or bss symbol (no mutable global state), and calls to
-    nothing but the runtime and libm's atan2, fabs and copysign."""
-    flags = [f for f in FLAGS if f not in ("-shared", "-DAEK_REAL_DOUBLE")]
-    extra = ["-Wvla", "-Wconversion", "-Wshadow", "-Wstrict-prototypes", "-Wdouble-promotion"]
-    obj = tmp_path / "aek_controllers.o"
-    done = subprocess.run([compiler(), *flags, *extra, real_type, "-c", "-I", str(RUNTIME_DIR), "-o",
-                           str(obj), str(RUNTIME_DIR / "aek_controllers.c")], capture_output=True, text=True)
-    assert done.returncode == 0, done.stdout + done.stderr
-    nm = subprocess.run(["nm", str(obj)], capture_output=True, text=True)
-    assert nm.returncode == 0, nm.stderr
-    libm = {"atan2", "atan2f", "fabs", "fabsf", "copysign", "copysignf"}
-    for line in nm.stdout.splitlines():
-        kind, symbol = line.split()[-2:]
-        assert kind not in "DdBbCGgSsV", f"state: {line}"
-        if kind == "U":
-            assert symbol.startswith("aek_") or symbol in libm, line

@@ -13,29 +13,37 @@ from __future__ import annotations
 import ctypes
 import math
 import random
-import re
-import struct
-from pathlib import Path
 
 import pytest
+from c_helpers import load_library, same
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from aekrunner.export.cbuild import RUNTIME_DIR, NoCompiler, build
+from aekrunner.export.cbuild import RUNTIME_DIR
+from aekrunner.export.cstructs import (
+    MOVING_AVERAGE_MAX_WINDOW,
+    CBalancer,
+    CBalancerParams,
+    CCalibration,
+    CDirectDrive,
+    CDrive,
+    CMovingAverage,
+    COdometry,
+    real,
+)
 from aekrunner.runtime.balancer import PRESETS, Balancer, BalancerParams, DirectDrive, Drive
 from aekrunner.runtime.light import COLOR_NAMES, NXT_NOMINAL, LightCalibration, MovingAverage
 from aekrunner.runtime.odometry import Odometry
 
 MODULES = ("aek_balancer", "aek_odometry", "aek_light")
 SOURCES = [RUNTIME_DIR / f"{m}.c" for m in MODULES]
-HEADERS = [RUNTIME_DIR / f"{m}.h" for m in MODULES]
 
 # status codes, as the headers define them
 OK = 0
 B_EZERODIV, B_ENAN = 1, 2
 O_EINVAL, O_EZERODIV, O_EDOM = 1, 2, 3
 L_EWINDOW, L_EEQUAL, L_EGRAY = 1, 2, 3
-MAX_WINDOW = 64
+MAX_WINDOW = MOVING_AVERAGE_MAX_WINDOW
 
 
 def props(examples: int) -> settings:
@@ -43,59 +51,14 @@ def props(examples: int) -> settings:
     return settings(max_examples=examples, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
-real = ctypes.c_double
-
-
-class CParams(ctypes.Structure):
-    _fields_ = [("a_d", real), ("a_r", real), ("k_f", real * 4), ("k_i", real), ("k_phidot", real),
-                ("k_thetadot", real), ("battery_gain", real), ("battery_offset", real),
-                ("exec_period_s", real)]
-
-
-class CBalancer(ctypes.Structure):
-    _fields_ = [("params", CParams), ("err_theta", real), ("psi", real), ("theta_lpf", real),
-                ("theta_ref", real), ("thetadot_cmd_lpf", real), ("saturated", ctypes.c_int)]
-
-
-class CDirectDrive(ctypes.Structure):
-    _fields_ = [("turn_gain", real), ("saturated", ctypes.c_int)]
-
-
-class CDrive(ctypes.Structure):
-    _fields_ = [("limit", ctypes.c_int), ("ticks", ctypes.c_ulong),
-                ("saturated_ticks", ctypes.c_ulong)]
-
-
-class COdometry(ctypes.Structure):
-    _fields_ = [(name, real) for name in (
-        "wheel_radius_mm", "d_mm", "k", "e0_left", "e0_right", "distance", "x", "y", "omega_rad",
-        "min_x", "max_x", "min_y", "max_y")]
-
-
-class CMovingAverage(ctypes.Structure):
-    _fields_ = [("window", ctypes.c_int), ("i", ctypes.c_int), ("n", ctypes.c_int), ("sum", real),
-                ("buf", real * MAX_WINDOW)]
-
-
-class CCalibration(ctypes.Structure):
-    _fields_ = [("white", real), ("black", real), ("gray", real), ("has_gray", ctypes.c_int),
-                ("scale", real), ("t_low", real), ("t_high", real)]
-
-
-MIRRORS: dict[str, type[ctypes.Structure]] = {
-    "aek_balancer_params": CParams, "aek_balancer": CBalancer, "aek_direct_drive": CDirectDrive,
-    "aek_drive": CDrive, "aek_odometry": COdometry, "aek_moving_average": CMovingAverage,
-    "aek_light_calibration": CCalibration,
-}
-
 P = ctypes.POINTER
 INT_P = P(ctypes.c_int)
 REAL_P = P(real)
 SIGNATURES: dict[str, tuple[object, ...]] = {  # name: (restype, *argtypes)
-    "aek_balancer_params_init": (None, P(CParams)),
-    "aek_balancer_params_nxt": (None, P(CParams)),
-    "aek_balancer_params_rcx": (None, P(CParams)),
-    "aek_balancer_init": (None, P(CBalancer), P(CParams)),
+    "aek_balancer_params_init": (None, P(CBalancerParams)),
+    "aek_balancer_params_nxt": (None, P(CBalancerParams)),
+    "aek_balancer_params_rcx": (None, P(CBalancerParams)),
+    "aek_balancer_init": (None, P(CBalancer), P(CBalancerParams)),
     "aek_balancer_reset": (None, P(CBalancer)),
     "aek_balancer_step": (ctypes.c_int, P(CBalancer), *[real] * 7, INT_P, INT_P),
     "aek_direct_drive_init": (None, P(CDirectDrive), real),
@@ -126,47 +89,9 @@ SIGNATURES: dict[str, tuple[object, ...]] = {  # name: (restype, *argtypes)
 }
 
 
-def _layout_source() -> str:
-    """C that reports sizeof and offsetof for every mirrored struct, so a ctypes mirror that drifts
-    from its header fails loudly instead of reading the wrong bytes."""
-    lines = ["#include <stddef.h>", *[f'#include "{m}.h"' for m in MODULES]]
-    for cname, mirror in MIRRORS.items():
-        lines.append(f"size_t layout_{cname}__size(void) {{ return sizeof({cname}); }}")
-        for field, *_ in mirror._fields_:
-            lines.append(f"size_t layout_{cname}_{field}(void) {{ return offsetof({cname}, {field}); }}")
-    return "\n".join(lines) + "\n"
-
-
 @pytest.fixture(scope="module")
-def lib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
-    layout = tmp_path_factory.mktemp("layout") / "aek_layout_probe.c"
-    layout.write_text(_layout_source(), encoding="utf-8")
-    try:
-        path = build([*SOURCES, layout], "aek_drive_test")
-    except NoCompiler as e:  # the C runtime's tests must not pass silently without a compiler
-        pytest.fail(f"the C runtime cannot be tested: {e}")
-    dll = ctypes.CDLL(str(path))
-    for name, (restype, *argtypes) in SIGNATURES.items():
-        fn = getattr(dll, name)
-        fn.restype = restype
-        fn.argtypes = argtypes
-    return dll
-
-
-def bits(x: float) -> bytes:
-    return struct.pack("<d", x)
-
-
-def same(py: float, c: float, what: str = "") -> None:
-    """Bit-identical doubles (so -0.0 is not 0.0), except that any NaN matches any NaN.
-
-    A NaN's sign and payload are not compared: when two NaNs with different payloads meet in an
-    addition, x86 returns the first operand's, and which operand is first is the compiler's choice
-    (it may commute a + b, in CPython's float_add as in the C runtime); IEEE 754 leaves it open.
-    """
-    if math.isnan(py) and math.isnan(c):
-        return
-    assert bits(py) == bits(c), f"{what}: Python {py!r} ({bits(py).hex()}) != C {c!r} ({bits(c).hex()})"
+def lib() -> ctypes.CDLL:
+    return load_library(SOURCES, "aek_drive_test", SIGNATURES)
 
 
 def ref(x: float | None) -> object:
@@ -177,8 +102,8 @@ def ref(x: float | None) -> object:
 # wrappers: the C port behind the Python classes' interface, plus the comparison of every state
 
 
-def c_params(lib: ctypes.CDLL, p: BalancerParams) -> CParams:
-    return CParams(p.a_d, p.a_r, (real * 4)(*p.k_f), p.k_i, p.k_phidot, p.k_thetadot,
+def c_params(lib: ctypes.CDLL, p: BalancerParams) -> CBalancerParams:
+    return CBalancerParams(p.a_d, p.a_r, (real * 4)(*p.k_f), p.k_i, p.k_phidot, p.k_thetadot,
                    p.battery_gain, p.battery_offset, p.exec_period_s)
 
 
@@ -438,7 +363,7 @@ def test_params_presets_match(lib):
     for fn, py in (("aek_balancer_params_init", BalancerParams()),
                    ("aek_balancer_params_nxt", PRESETS["nxt"]),
                    ("aek_balancer_params_rcx", PRESETS["rcx"])):
-        c = CParams()
+        c = CBalancerParams()
         getattr(lib, fn)(ctypes.byref(c))
         for name in ("a_d", "a_r", "k_i", "k_phidot", "k_thetadot", "battery_gain", "battery_offset",
                      "exec_period_s"):
@@ -802,49 +727,3 @@ def test_light_task_pipeline_matches_python(lib, window, white, black, seed):
         c_norm, c_cls = c_cal.normalise_classify(c_smooth)
         same(py_norm, c_norm, f"norm {k}")
         assert py_cls == c_cls, k
-
-
-# ------------------------------------------------------------------------------------------------
-# the C itself
-
-
-def test_struct_mirrors_match_the_headers(lib):
-    for cname, mirror in MIRRORS.items():
-        assert getattr(lib, f"layout_{cname}__size")() == ctypes.sizeof(mirror), cname
-        for field, *_ in mirror._fields_:
-            fn = getattr(lib, f"layout_{cname}_{field}")
-            fn.restype = ctypes.c_size_t
-            assert fn() == getattr(mirror, field).offset, f"{cname}.{field}"
-
-
-def _code_only(text: str) -> str:
-    """The C text without comments and string literals (a comment may say "no malloc")."""
-    text = re.sub(r"/\*.*?\*/", " ", text, flags=re.S)
-    text = re.sub(r"//[^\n]*", " ", text)
-    return re.sub(r'"(?:\\.|[^"\\])*"', '""', text)
-
-
-FORBIDDEN = ("malloc", "calloc", "realloc", "free", "alloca", "printf", "fprintf", "sprintf",
-             "snprintf", "puts", "fputs", "putchar", "exit", "abort")
-
-
-@pytest.mark.parametrize("path", [*SOURCES, *HEADERS], ids=lambda p: p.name)
-def test_no_heap_no_stdio_no_mutable_statics(path: Path):
-    code = _code_only(path.read_text(encoding="utf-8"))
-    for name in FORBIDDEN:
-        assert not re.search(rf"\b{name}\b", code), f"{path.name} uses {name}"
-    includes = set(re.findall(r"#\s*include\s*[<\"]([^>\"]+)[>\"]", code))
-    assert includes <= {"aek_real.h", "math.h", *(p.name for p in HEADERS)}, includes
-    # a `static` declaration without parentheses is a variable; only constants may be static
-    assert not re.findall(r"\bstatic\s+(?!const\b)[^;(){}]*;", code), f"{path.name} has static state"
-
-
-def test_builds_strictly_as_float_and_as_double():
-    """The robot's build (real = float) and the host's, with warnings against implicit double
-    promotion, narrowing conversions and variable-length arrays as errors."""
-    strict = ("-Wdouble-promotion", "-Wconversion", "-Wvla", "-Wshadow", "-Wstrict-prototypes")
-    try:
-        build(SOURCES, "aek_drive_double_strict", strict)
-        build(SOURCES, "aek_drive_float_strict", ("-UAEK_REAL_DOUBLE", *strict))
-    except NoCompiler as e:
-        pytest.fail(f"the C runtime cannot be tested: {e}")

@@ -11,17 +11,28 @@ from __future__ import annotations
 import ctypes
 import functools
 import math
-import re
-import struct
-import subprocess
-from ctypes import POINTER, byref, c_double, c_int, c_int32, c_size_t, c_ubyte, c_uint
-from pathlib import Path
+from ctypes import POINTER, byref, c_double, c_int, c_int32, c_size_t, c_uint
 
 import pytest
+from c_helpers import load_library, same
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from aekrunner.export.cbuild import FLAGS, RUNTIME_DIR, NoCompiler, build, compiler
+from aekrunner.export.cbuild import RUNTIME_DIR
+from aekrunner.export.cstructs import (
+    CORRECTION_EVENTS_MAX,
+    CORRECTIONS_MAX,
+    HITS_MAX,
+    POLYGON_MAX,
+    WINDOWS_MAX,
+    CAdjust,
+    CCorrection,
+    CCorrectionSet,
+    CPose,
+    CRegion,
+    CSearch,
+    CWindow,
+)
 from aekrunner.field import turned_rect
 from aekrunner.plan import Adjust, CircleArea, Correction, PolygonArea, RectArea
 from aekrunner.runtime.correction import CorrectionSet, corrected
@@ -29,14 +40,8 @@ from aekrunner.runtime.geometry import Region, wrap180
 from aekrunner.runtime.partition import PartitionSearch
 
 SOURCES = ("aek_geometry.c", "aek_correction.c", "aek_partition.c")
-HEADERS = ("aek_geometry.h", "aek_correction.h", "aek_partition.h")
 
-# the headers' default maxima; each struct's size is checked against the library's sizeof
-POLYGON_MAX = 32
-CORRECTIONS_MAX = 64
-EVENTS_MAX = 64
-HITS_MAX = 256
-WINDOWS_MAX = 16
+EVENTS_MAX = CORRECTION_EVENTS_MAX  # the headers' default maxima (cstructs)
 
 GEOMETRY_OK, E_RADIUS, E_CORNERS, E_POLY_TOO_MANY = 0, -1, -2, -3
 CORRECTION_OK, E_CORRECTIONS_TOO_MANY = 0, -1
@@ -46,103 +51,46 @@ MISS, HIT, E_FULL, E_WINDOWS = 0, 1, -1, -2
 EXAMPLES = settings(max_examples=200, deadline=None)
 
 
-# ---- ctypes mirrors of the C structs --------------------------------------------------------------
-
-
-class CRegion(ctypes.Structure):
-    _fields_ = [("circle", c_int), ("a", c_double), ("b", c_double), ("c", c_double), ("d", c_double),
-                ("n", c_int), ("xs", c_double * POLYGON_MAX), ("ys", c_double * POLYGON_MAX)]
-
-
-class CPose(ctypes.Structure):
-    _fields_ = [("x", c_double), ("y", c_double), ("heading", c_double)]
-
-
-class CAdjust(ctypes.Structure):
-    _fields_ = [("present", c_int), ("relative", c_int), ("value", c_double)]
-
-
-class CCorrection(ctypes.Structure):
-    _fields_ = [("id", c_int), ("area", CRegion), ("heading", CAdjust), ("x", CAdjust), ("y", CAdjust)]
-
-
-class CEvent(ctypes.Structure):
-    _fields_ = [("time_ms", c_int32), ("id", c_int), ("before", CPose), ("after", CPose)]
-
-
-class CCorrectionSet(ctypes.Structure):
-    _fields_ = [("armed", POINTER(CCorrection)), ("n_armed", c_int),
-                ("inside", c_ubyte * CORRECTIONS_MAX), ("done", c_ubyte * CORRECTIONS_MAX),
-                ("events", CEvent * EVENTS_MAX), ("n_events", c_int), ("events_lost", c_int32)]
-
-
-class CHit(ctypes.Structure):
-    _fields_ = [("rel_deg", c_double), ("mm", c_double)]
-
-
-class CWindow(ctypes.Structure):
-    _fields_ = [("from_deg", c_double), ("to_deg", c_double)]
-
-
-class CSearch(ctypes.Structure):
-    _fields_ = [("angle_window_deg", c_double), ("range_mm", c_double), ("hits", CHit * HITS_MAX),
-                ("n_hits", c_int), ("hits_lost", c_int32), ("start_heading", c_double),
-                ("samples", c_int32)]
-
-
-SIGNATURES: dict[str, tuple[object, list[object]]] = {
-    "aek_wrap180": (c_double, [c_double]),
-    "aek_region_init_rect": (c_int, [POINTER(CRegion), c_double, c_double, c_double, c_double]),
-    "aek_region_init_circle": (c_int, [POINTER(CRegion), c_double, c_double, c_double]),
-    "aek_region_init_polygon": (c_int, [POINTER(CRegion), POINTER(c_double), POINTER(c_double), c_int]),
-    "aek_region_contains": (c_int, [POINTER(CRegion), c_double, c_double]),
-    "aek_region_sizeof": (c_size_t, []),
-    "aek_adjust_apply": (c_double, [POINTER(CAdjust), c_double]),
-    "aek_corrected": (None, [POINTER(CCorrection), c_double, c_double, c_double, POINTER(CPose)]),
-    "aek_correction_set_init": (None, [POINTER(CCorrectionSet)]),
-    "aek_correction_set_armed_count": (c_int, [POINTER(CCorrectionSet)]),
-    "aek_correction_set_arm": (c_int, [POINTER(CCorrectionSet), POINTER(CCorrection), c_int,
-                                       POINTER(CPose)]),
-    "aek_correction_set_disarm": (None, [POINTER(CCorrectionSet)]),
-    "aek_correction_set_check": (c_int, [POINTER(CCorrectionSet), POINTER(CPose), c_int32,
-                                         POINTER(c_uint)]),
-    "aek_pose_sizeof": (c_size_t, []),
-    "aek_correction_sizeof": (c_size_t, []),
-    "aek_correction_set_sizeof": (c_size_t, []),
-    "aek_partition_search_init": (None, [POINTER(CSearch), c_double, c_double]),
-    "aek_partition_search_begin": (None, [POINTER(CSearch), c_double]),
-    "aek_partition_search_sample": (c_int, [POINTER(CSearch), c_double, c_double]),
-    "aek_partition_search_observations": (c_int, [POINTER(CSearch), POINTER(CWindow), c_int,
-                                                  POINTER(c_int)]),
-    "aek_partition_search_sizeof": (c_size_t, []),
+SIGNATURES: dict[str, tuple[object, ...]] = {  # name: (restype, *argtypes)
+    "aek_wrap180": (c_double, c_double),
+    "aek_region_init_rect": (c_int, POINTER(CRegion), c_double, c_double, c_double, c_double),
+    "aek_region_init_circle": (c_int, POINTER(CRegion), c_double, c_double, c_double),
+    "aek_region_init_polygon": (c_int, POINTER(CRegion), POINTER(c_double), POINTER(c_double), c_int),
+    "aek_region_contains": (c_int, POINTER(CRegion), c_double, c_double),
+    "aek_region_sizeof": (c_size_t,),
+    "aek_adjust_apply": (c_double, POINTER(CAdjust), c_double),
+    "aek_corrected": (None, POINTER(CCorrection), c_double, c_double, c_double, POINTER(CPose)),
+    "aek_correction_set_init": (None, POINTER(CCorrectionSet)),
+    "aek_correction_set_armed_count": (c_int, POINTER(CCorrectionSet)),
+    "aek_correction_set_arm": (c_int, POINTER(CCorrectionSet), POINTER(CCorrection), c_int,
+                               POINTER(CPose)),
+    "aek_correction_set_disarm": (None, POINTER(CCorrectionSet)),
+    "aek_correction_set_check": (c_int, POINTER(CCorrectionSet), POINTER(CPose), c_int32,
+                                 POINTER(c_uint)),
+    "aek_pose_sizeof": (c_size_t,),
+    "aek_correction_sizeof": (c_size_t,),
+    "aek_correction_set_sizeof": (c_size_t,),
+    "aek_partition_search_init": (None, POINTER(CSearch), c_double, c_double),
+    "aek_partition_search_begin": (None, POINTER(CSearch), c_double),
+    "aek_partition_search_sample": (c_int, POINTER(CSearch), c_double, c_double),
+    "aek_partition_search_observations": (c_int, POINTER(CSearch), POINTER(CWindow), c_int,
+                                          POINTER(c_int)),
+    "aek_partition_search_sizeof": (c_size_t,),
 }
 
 
 @functools.cache
 def lib() -> ctypes.CDLL:
     """The three modules built as one shared library (cached by cbuild), with typed functions."""
-    try:
-        path = build([RUNTIME_DIR / name for name in SOURCES], "aek_places_test")
-    except NoCompiler as e:
-        pytest.fail(f"the C runtime's tests need a C compiler: {e}")
-    so = ctypes.CDLL(str(path))
-    for name, (restype, argtypes) in SIGNATURES.items():
-        fn = getattr(so, name)
-        fn.restype = restype
-        fn.argtypes = argtypes
-    return so
+    return load_library([RUNTIME_DIR / name for name in SOURCES], "aek_places_test", SIGNATURES)
 
 
 # ---- helpers --------------------------------------------------------------------------------------
 
 
-def bits(v: float) -> str:
-    return struct.pack("<d", v).hex()
-
-
 def assert_same(c: float, py: float, what: str = "") -> None:
-    """The same double, bit for bit."""
-    assert bits(c) == bits(py), f"{what}: C {c!r} ({bits(c)}) != Python {py!r} ({bits(py)})"
+    """The same double, bit for bit (a NaN too: the same NaN)."""
+    same(py, c, what, any_nan=False)
 
 
 def c_region(area: RectArea | CircleArea | PolygonArea) -> tuple[int, CRegion]:
@@ -284,52 +232,12 @@ def point_near(area: RectArea | CircleArea | PolygonArea) -> st.SearchStrategy[t
     return st.tuples(x, y)
 
 
-# ---- the source itself ----------------------------------------------------------------------------
+# ---- the sizeof functions (the probe, the hygiene and the strict builds: test_c_hygiene.py) -----
 
 
-def test_a_c_compiler_is_present():
-    try:
-        compiler()
-    except NoCompiler as e:
-        pytest.fail(str(e))
-
-
-def _code(path: Path) -> str:
-    """The C text without its comments."""
-    return re.sub(r"/\*.*?\*/|//[^\n]*", " ", path.read_text(encoding="utf-8"), flags=re.S)
-
-
-@pytest.mark.parametrize("name", SOURCES + HEADERS)
-def test_no_heap_and_no_stdio_in_the_sources(name):
-    text = (RUNTIME_DIR / name).read_text(encoding="utf-8")
-    for word in ("malloc", "calloc", "realloc", "free", "printf", "fprintf", "puts"):
-        assert not re.search(rf"\b{word}\b", text), f"{name} mentions {word}"
-    code = _code(RUNTIME_DIR / name)
-    assert not re.search(r"#\s*include\s*<(stdio|stdlib)\.h>", code), name
-
-
-@pytest.mark.parametrize("real", ["-DAEK_REAL_DOUBLE", "-UAEK_REAL_DOUBLE"])
-@pytest.mark.parametrize("name", SOURCES)
-def test_each_module_compiles_alone_without_state_or_calls_out(name, real, tmp_path):
-    """Compiled alone (also with `real` as float, the robot's build, where no value may be
-    promoted to double): no VLA, no data or bss symbol (no mutable global state), and calls to
-    nothing but the runtime and libm's floor and fabs."""
-    flags = [f for f in FLAGS if f not in ("-shared", "-DAEK_REAL_DOUBLE")]
-    extra = ["-Wvla", "-Wconversion", "-Wshadow"] + ([] if real.startswith("-D") else ["-Wdouble-promotion"])
-    obj = tmp_path / "m.o"
-    done = subprocess.run([compiler(), *flags, *extra, real, "-c", "-I", str(RUNTIME_DIR), "-o", str(obj),
-                           str(RUNTIME_DIR / name)], capture_output=True, text=True)
-    assert done.returncode == 0, done.stdout + done.stderr
-    nm = subprocess.run(["nm", str(obj)], capture_output=True, text=True)
-    assert nm.returncode == 0, nm.stderr
-    for line in nm.stdout.splitlines():
-        kind, symbol = line.split()[-2:]
-        assert kind not in "DdBbCGgSsV", f"{name} has state: {line}"
-        if kind == "U":
-            assert symbol.startswith("aek_") or symbol in ("floor", "floorf", "fabs", "fabsf"), line
-
-
-def test_struct_mirrors_match_the_headers():
+def test_the_sizeof_functions_agree_with_the_mirrors():
+    """The library's own aek_*_sizeof (for bindings) against the mirrors (the probe checks every
+    field: test_c_hygiene.py)."""
     so = lib()
     assert so.aek_region_sizeof() == ctypes.sizeof(CRegion)
     assert so.aek_pose_sizeof() == ctypes.sizeof(CPose)

@@ -1,8 +1,8 @@
 """The C runtime (tasks, scheduler, interpreter: aekrunner/export/c/runtime/aek_runtime.c) runs a plan
 as the Python Interpreter does, bit for bit.
 
-Each plan is compiled from strategy text, turned into the C tables (the exporter's part, below,
-kept here until the exporter exists), run by the C runtime on a kinematic fake robot reached
+Each plan is compiled from strategy text, turned into the C tables (aekrunner/export/tables.py, the
+exporter's part), run by the C runtime on a kinematic fake robot reached
 through ctypes callbacks, and run by the Python Interpreter on an identical fake. Compared: the
 shared state at every `advance` (after each tick instant's tasks; floats by their bits), the
 advance steps, the host tasks' calls (trace and supervisor, where the Python runs them), the block
@@ -16,7 +16,7 @@ import ctypes
 import math
 import struct
 import textwrap
-from ctypes import CFUNCTYPE, POINTER, c_char_p, c_double, c_int, c_int32, c_void_p
+from ctypes import POINTER, c_int, c_int32, c_void_p
 from typing import Any
 
 import pytest
@@ -27,164 +27,26 @@ from aekrunner import plan as P
 from aekrunner.dsl.compile import compile_plan
 from aekrunner.dsl.load import load
 from aekrunner.export.cbuild import RUNTIME_DIR, build
+from aekrunner.export.cstructs import (
+    ADVANCE,
+    ENCODERS,
+    HOST_RUN,
+    READ,
+    SET_PWM,
+    TIME,
+    CEvent,
+    CHal,
+    CItem,
+    CPlan,
+    CState,
+    real,
+)
+from aekrunner.export.tables import Tables
 from aekrunner.runtime.fakes import BandFloor, KinematicRobot
-from aekrunner.runtime.geometry import Region
-from aekrunner.runtime.interpret import MAX_HOPS, MAX_RESTARTS, Interpreter, balancer_params
-from aekrunner.runtime.light import COLOR_CODES
+from aekrunner.runtime.interpret import MAX_HOPS, MAX_RESTARTS, Interpreter
 from aekrunner.runtime.state import FIELDS
 
-real = c_double
-POLYGON_MAX = 32
 SOURCES = sorted(RUNTIME_DIR.glob("*.c"))
-
-# ---- ctypes mirrors of the C structs --------------------------------------------------------------
-
-
-class CState(ctypes.Structure):
-    _fields_ = [("time_ms", c_int32), *[(n, real) for n in (
-        "forward", "turn", "pwm_offset", "gyro", "gyro_offset", "pitch", "enc_left", "enc_right",
-        "battery_mv")], ("pwm_left", c_int), ("pwm_right", c_int), *[(n, real) for n in (
-            "x", "y", "heading", "distance", "min_x", "max_x", "min_y", "max_y", "light_raw",
-            "light_smooth", "light_norm")], ("color", c_int), ("sonar_mm", real),
-        ("scan_active", c_int), ("scan_seq", c_int32), ("scan_start_heading", real),
-        ("scan_hits", c_int32)]
-
-
-class CWindow(ctypes.Structure):
-    _fields_ = [("from_deg", real), ("to_deg", real)]
-
-
-class CTraceMethod(ctypes.Structure):
-    _fields_ = [("edge", c_int), *[(n, real) for n in ("speed", "p", "i", "d", "target")]]
-
-
-class CNavigateMethod(ctypes.Structure):
-    _fields_ = [(n, real) for n in ("x", "y", "speed", "p", "i", "d")]
-
-
-class CTurnMethod(ctypes.Structure):
-    _fields_ = [("relative", c_int), *[(n, real) for n in ("angle_deg", "speed", "tolerance_deg", "p")]]
-
-
-class CStraightMethod(ctypes.Structure):
-    _fields_ = [(n, real) for n in ("speed", "p", "d")]
-
-
-class CScanMethod(ctypes.Structure):
-    _fields_ = [("direction", c_int), ("speed", real), ("range_mm", real), ("detect", POINTER(CWindow)),
-                ("n_detect", c_int)]
-
-
-class CMethodAs(ctypes.Union):
-    _fields_ = [("trace", CTraceMethod), ("navigate", CNavigateMethod), ("turn", CTurnMethod),
-                ("straight", CStraightMethod), ("scan", CScanMethod)]
-
-
-class CMethod(ctypes.Structure):
-    _fields_ = [("kind", c_int), ("label", c_char_p), ("as", CMethodAs)]
-
-
-class CRamp(ctypes.Structure):
-    _fields_ = [("to", real), ("over", real), ("by", c_int)]
-
-
-class CArea(ctypes.Structure):
-    _fields_ = [("shape", c_int), ("x1", real), ("y1", real), ("x2", real), ("y2", real),
-                ("cx", real), ("cy", real), ("r", real), ("n", c_int), ("xs", POINTER(real)),
-                ("ys", POINTER(real))]
-
-
-class CEnd(ctypes.Structure):
-    _fields_ = [("kind", c_int), ("branch", c_int), ("area", CArea), ("distance_mm", real),
-                ("time_ms", real), ("color", c_int), ("samples", c_int), ("above", real),
-                ("over_ms", real), ("angle_deg", real), ("below_mm", real), ("above_deg", real),
-                ("hold_ms", real)]
-
-
-class CRegion(ctypes.Structure):
-    _fields_ = [("circle", c_int), ("a", real), ("b", real), ("c", real), ("d", real),
-                ("n", c_int), ("xs", real * POLYGON_MAX), ("ys", real * POLYGON_MAX)]
-
-
-class CAdjust(ctypes.Structure):
-    _fields_ = [("present", c_int), ("relative", c_int), ("value", real)]
-
-
-class CCorrection(ctypes.Structure):
-    _fields_ = [("id", c_int), ("area", CRegion), ("heading", CAdjust), ("x", CAdjust), ("y", CAdjust)]
-
-
-class CBalancerParams(ctypes.Structure):
-    _fields_ = [("a_d", real), ("a_r", real), ("k_f", real * 4), ("k_i", real), ("k_phidot", real),
-                ("k_thetadot", real), ("battery_gain", real), ("battery_offset", real),
-                ("exec_period_s", real)]
-
-
-class CBranch(ctypes.Structure):
-    _fields_ = [("index", c_int), ("reason", c_int)]
-
-
-class CExprNode(ctypes.Structure):
-    _fields_ = [("op", c_int), ("obs", c_int)]
-
-
-class CCase(ctypes.Structure):
-    _fields_ = [("nodes", POINTER(CExprNode)), ("n_nodes", c_int), ("branch", CBranch)]
-
-
-class CBlock(ctypes.Structure):
-    _fields_ = [("method", CMethod), ("ramp", POINTER(CRamp)), ("pwm_offset", real),
-                ("ends", POINTER(CEnd)), ("end_branches", POINTER(CBranch)), ("n_ends", c_int),
-                ("corrections", POINTER(c_int)), ("n_corrections", c_int),
-                ("detect_obs", POINTER(c_int)), ("next", CBranch)]
-
-
-class CDecision(ctypes.Structure):
-    _fields_ = [("cases", POINTER(CCase)), ("n_cases", c_int), ("otherwise", CBranch)]
-
-
-class CExit(ctypes.Structure):
-    _fields_ = [("branch", CBranch)]
-
-
-class CItemAs(ctypes.Union):
-    _fields_ = [("block", CBlock), ("decision", CDecision), ("exit", CExit)]
-
-
-class CItem(ctypes.Structure):
-    _fields_ = [("kind", c_int), ("section", c_int), ("name", c_int), ("as", CItemAs)]
-
-
-STRS = POINTER(c_char_p)
-
-
-class CPlan(ctypes.Structure):
-    _fields_ = [("drive", c_int), ("balancer", CBalancerParams), ("wheel_radius_mm", real),
-                ("half_tread_mm", real), ("gyro_offset", real), ("white", real), ("black", real),
-                ("has_gray", c_int), ("gray", real), ("smoothing", c_int), ("items", POINTER(CItem)),
-                ("n_items", c_int), ("corrections", POINTER(CCorrection)), ("n_corrections", c_int),
-                ("start", CBranch), ("section_names", STRS), ("n_sections", c_int),
-                ("item_names", STRS), ("n_item_names", c_int), ("reasons", STRS), ("n_reasons", c_int),
-                ("obs_names", STRS), ("n_obs", c_int), ("correction_names", STRS)]
-
-
-ENCODERS = CFUNCTYPE(None, c_void_p, POINTER(real), POINTER(real))
-READ = CFUNCTYPE(real, c_void_p)
-TIME = CFUNCTYPE(c_int32, c_void_p)
-SET_PWM = CFUNCTYPE(None, c_void_p, c_int, c_int)
-ADVANCE = CFUNCTYPE(None, c_void_p, c_int32)
-HOST_RUN = CFUNCTYPE(None, c_void_p, c_void_p)
-
-
-class CHal(ctypes.Structure):
-    _fields_ = [("ctx", c_void_p), ("encoders", ENCODERS), ("light_raw", READ), ("gyro_raw", READ),
-                ("sonar_mm", READ), ("battery_mv", READ), ("time_ms", TIME), ("set_pwm", SET_PWM),
-                ("advance", ADVANCE)]
-
-
-class CEvent(ctypes.Structure):
-    _fields_ = [("time_ms", c_int32), ("type", c_int), ("a", c_int), ("b", c_int), ("c", c_int)]
-
 
 EV_RUN_START, EV_SECTION, EV_BLOCK_START, EV_BLOCK_END, EV_BRANCH, EV_DECISION, EV_SCAN_RESULT, \
     EV_CORRECTION, EV_RESULT = range(9)
@@ -209,200 +71,22 @@ def lib() -> ctypes.CDLL:
     return so
 
 
-# ---- the exporter's part: plan.Plan -> C tables ---------------------------------------------------
-
-METHOD_KINDS = {"trace": 0, "navigate": 1, "turn": 2, "straight": 3, "stop": 4, "scan": 5}
-END_KINDS = {"area": 0, "distance": 1, "time": 2, "color": 3, "step": 4, "turned": 5, "sonar": 6,
-             "pitch": 7}
-SIDES = {"left": 0, "right": 1}
-FINISH, ABORT, NEXT = -1, -2, -3
-EXPR_OBS, EXPR_NOT, EXPR_AND, EXPR_OR = range(4)
-
-
-class Tables:
-    """The C tables of one plan and everything they point to (kept alive here)."""
-
-    def __init__(self, plan: P.Plan, profile: str | None = None) -> None:
-        self.plan = plan
-        self.keep: list[Any] = []
-        self.sections = list(dict.fromkeys(it.section for it in plan.items))
-        self.names = [getattr(it, "name", "") for it in plan.items]
-        self.reasons: list[str] = []
-        self.obs: list[str] = []
-        self.correction_names = list(plan.corrections)
-        prof = plan.profiles[profile or plan.default_profile]
-        items = (CItem * max(1, len(plan.items)))()
-        for n, it in enumerate(plan.items):
-            items[n] = self.item(it)
-        corrs = (CCorrection * max(1, len(plan.corrections)))()
-        for n, c in enumerate(plan.corrections.values()):
-            corrs[n] = self.correction(n, c)
-        bp = balancer_params(prof)
-        light = plan.light
-        self.c = CPlan(
-            drive=0 if prof.drive == "balance" else 1,
-            balancer=CBalancerParams(bp.a_d, bp.a_r, (real * 4)(*bp.k_f), bp.k_i, bp.k_phidot,
-                                     bp.k_thetadot, bp.battery_gain, bp.battery_offset, bp.exec_period_s),
-            wheel_radius_mm=prof.wheel_radius_mm, half_tread_mm=prof.half_tread_mm,
-            gyro_offset=prof.gyro_offset if prof.gyro_offset is not None else 600.0,
-            white=light.white, black=light.black, has_gray=light.gray is not None,
-            gray=light.gray if light.gray is not None else 0.0, smoothing=light.smoothing,
-            items=items, n_items=len(plan.items), corrections=corrs, n_corrections=len(plan.corrections),
-            start=self.branch(plan.start))
-        self.keep += [items, corrs]
-        for field, names in (("section_names", self.sections), ("item_names", self.names),
-                             ("reasons", self.reasons), ("obs_names", self.obs),
-                             ("correction_names", self.correction_names)):
-            arr = (c_char_p * max(1, len(names)))(*[s.encode() for s in names])
-            self.keep.append(arr)
-            setattr(self.c, field, ctypes.cast(arr, STRS))
-        self.c.n_sections = len(self.sections)
-        self.c.n_item_names = len(self.names)
-        self.c.n_reasons = len(self.reasons)
-        self.c.n_obs = len(self.obs)
-
-    def array(self, ctype: Any, values: list[Any]) -> Any:
-        arr = (ctype * max(1, len(values)))(*values)
-        self.keep.append(arr)
-        return ctypes.cast(arr, POINTER(ctype))
-
-    def obs_index(self, name: str) -> int:
-        if name not in self.obs:
-            self.obs.append(name)
-        return self.obs.index(name)
-
-    def branch(self, b: P.Branch | None) -> CBranch:
-        if b is None:
-            return CBranch(NEXT, -1)
-        reason = -1
-        if b.index == P.ABORT and b.reason:
-            if b.reason not in self.reasons:
-                self.reasons.append(b.reason)
-            reason = self.reasons.index(b.reason)
-        return CBranch(b.index, reason)
-
-    def area(self, a: P.Area) -> CArea:
-        if isinstance(a, P.RectArea):
-            return CArea(shape=0, x1=a.x1, y1=a.y1, x2=a.x2, y2=a.y2)
-        if isinstance(a, P.CircleArea):
-            return CArea(shape=1, cx=a.cx, cy=a.cy, r=a.r)
-        assert isinstance(a, P.PolygonArea)
-        return CArea(shape=2, n=len(a.points), xs=self.array(real, [p[0] for p in a.points]),
-                     ys=self.array(real, [p[1] for p in a.points]))
-
-    def end(self, e: P.EndCondition) -> CEnd:
-        c = CEnd(kind=END_KINDS[e.kind], branch=self.branch(e.branch).index)
-        if isinstance(e, P.AreaEnd):
-            c.area = self.area(e.area)
-        elif isinstance(e, P.DistanceEnd):
-            c.distance_mm = e.distance_mm
-        elif isinstance(e, P.TimeEnd):
-            c.time_ms = e.time_ms
-        elif isinstance(e, P.ColorEnd):
-            c.color, c.samples = COLOR_CODES[e.color], e.samples
-        elif isinstance(e, P.StepEnd):
-            c.above, c.over_ms = e.above, e.over_ms
-        elif isinstance(e, P.TurnedEnd):
-            c.angle_deg = e.angle_deg
-        elif isinstance(e, P.SonarEnd):
-            c.below_mm = e.below_mm
-        else:
-            assert isinstance(e, P.PitchEnd)
-            c.above_deg, c.hold_ms = e.above_deg, e.hold_ms
-        return c
-
-    def method(self, m: P.Method) -> CMethod:
-        c = CMethod(kind=METHOD_KINDS[m.kind], label=m.label.encode())
-        if isinstance(m, P.Trace):
-            getattr(c, "as").trace = CTraceMethod(SIDES[m.edge], m.speed, m.p, m.i, m.d, m.target)
-        elif isinstance(m, P.Navigate):
-            getattr(c, "as").navigate = CNavigateMethod(m.x, m.y, m.speed, m.p, m.i, m.d)
-        elif isinstance(m, P.Turn):
-            getattr(c, "as").turn = CTurnMethod(m.relative, m.angle_deg, m.speed, m.tolerance_deg, m.p)
-        elif isinstance(m, P.Straight):
-            getattr(c, "as").straight = CStraightMethod(m.speed, m.p, m.d)
-        elif isinstance(m, P.Scan):
-            wins = [CWindow(w.from_deg, w.to_deg) for w in m.detect]
-            getattr(c, "as").scan = CScanMethod(SIDES[m.direction], m.speed, m.range_mm,
-                                                self.array(CWindow, wins), len(wins))
-        return c
-
-    def expr(self, e: P.Expr) -> list[CExprNode]:
-        out: list[CExprNode] = []
-        todo: list[Any] = [e]  # postfix by an explicit stack: (node) or ("op", code)
-        while todo:
-            x = todo.pop()
-            if isinstance(x, tuple):
-                out.append(CExprNode(x[1], 0))
-            elif isinstance(x, P.Obs):
-                out.append(CExprNode(EXPR_OBS, self.obs_index(x.name)))
-            elif isinstance(x, P.Not):
-                todo += [("op", EXPR_NOT), x.operand]
-            else:
-                todo += [("op", EXPR_AND if isinstance(x, P.And) else EXPR_OR), x.right, x.left]
-        return out
-
-    def item(self, it: P.Item) -> CItem:
-        c = CItem(section=self.sections.index(it.section),
-                  name=it.index if not isinstance(it, P.Exit) else -1)
-        body = getattr(c, "as")
-        if isinstance(it, P.Block):
-            c.kind = 0
-            ramp = None
-            if it.ramp is not None:
-                r = CRamp(it.ramp.to, it.ramp.over, 0 if it.ramp.by == "distance" else 1)
-                self.keep.append(r)
-                ramp = ctypes.pointer(r)
-            corr = list(self.plan.corrections)
-            detect = [self.obs_index(w.name) for w in it.method.detect] \
-                if isinstance(it.method, P.Scan) else []
-            body.block = CBlock(
-                method=self.method(it.method), ramp=ramp, pwm_offset=it.pwm_offset,
-                ends=self.array(CEnd, [self.end(e) for e in it.conditions]),
-                end_branches=self.array(CBranch, [self.branch(e.branch) for e in it.conditions]),
-                n_ends=len(it.conditions),
-                corrections=self.array(c_int, [corr.index(n) for n in it.corrections]),
-                n_corrections=len(it.corrections),
-                detect_obs=self.array(c_int, detect) if detect else None, next=self.branch(it.next))
-        elif isinstance(it, P.Decision):
-            c.kind = 1
-            cases = []
-            for case in it.cases:
-                nodes = self.expr(case.when)
-                cases.append(CCase(self.array(CExprNode, nodes), len(nodes), self.branch(case.branch)))
-            body.decision = CDecision(self.array(CCase, cases), len(cases), self.branch(it.otherwise))
-        else:
-            c.kind = 2
-            body.exit = CExit(self.branch(it.branch))
-        return c
-
-    def correction(self, n: int, c: P.Correction) -> CCorrection:
-        r = Region(c.area)
-        region = CRegion(circle=r.circle, a=r.a, b=r.b, c=r.c, d=r.d, n=len(r.xs))
-        for k, (x, y) in enumerate(zip(r.xs, r.ys, strict=True)):
-            region.xs[k], region.ys[k] = x, y
-
-        def adj(a: P.Adjust | None) -> CAdjust:
-            return CAdjust(0, 0, 0.0) if a is None else CAdjust(1, a.relative, a.value)
-
-        return CCorrection(n, region, adj(c.heading), adj(c.x), adj(c.y))
-
-
 # ---- running both ---------------------------------------------------------------------------------
 
 
-def bits(v: object) -> object:
+def comparable(v: object) -> object:
+    """A state field as compared: a float by its bits (any NaN as "nan"), a bool as its int."""
     if isinstance(v, float):
         return "nan" if math.isnan(v) else struct.pack("<d", v)
     return int(v) if isinstance(v, bool) else v
 
 
 def py_snapshot(s: Any) -> tuple[object, ...]:
-    return tuple(bits(len(getattr(s, f)) if f == "scan_hits" else getattr(s, f)) for f in FIELDS)
+    return tuple(comparable(len(getattr(s, f)) if f == "scan_hits" else getattr(s, f)) for f in FIELDS)
 
 
 def c_snapshot(s: CState) -> tuple[object, ...]:
-    return tuple(bits(getattr(s, f)) for f in FIELDS)
+    return tuple(comparable(getattr(s, f)) for f in FIELDS)
 
 
 class Recording(KinematicRobot):
