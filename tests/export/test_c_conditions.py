@@ -15,16 +15,37 @@ import math
 import random
 import re
 import struct
-import subprocess
-from ctypes import POINTER, byref, c_char_p, c_double, c_int, c_int32, c_int64, c_size_t, c_uint32
+from ctypes import POINTER, byref, c_char_p, c_int, c_int64, c_size_t, c_uint32
 from pathlib import Path
 
 import pytest
+from c_helpers import bits, code_only, load_library, same
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from aekrunner import plan as P
-from aekrunner.export.cbuild import FLAGS, RUNTIME_DIR, NoCompiler, build, compiler
+from aekrunner.export.cbuild import RUNTIME_DIR
+from aekrunner.export.cstructs import (
+    CONDITIONS_MAX,
+    POLYGON_MAX,
+    REAL_P,
+    STEP_WINDOW_MAX,
+    CArea,
+    CAreaCond,
+    CColorCond,
+    CCondition,
+    CConditionSet,
+    CDistanceCond,
+    CEnd,
+    CPitchCond,
+    CRegion,
+    CSonarCond,
+    CState,
+    CStepCond,
+    CTimeCond,
+    CTurnedCond,
+    real,
+)
 from aekrunner.field import turned_rect
 from aekrunner.runtime.conditions import (
     CONDITIONS,
@@ -47,11 +68,6 @@ from aekrunner.runtime.state import FIELDS, SharedState
 SOURCES = [RUNTIME_DIR / "aek_conditions.c", RUNTIME_DIR / "aek_geometry.c"]
 OWN = [RUNTIME_DIR / "aek_conditions.c", RUNTIME_DIR / "aek_conditions.h"]
 
-# the headers' default maxima; every struct's size and offsets are checked against the compiler's
-POLYGON_MAX = 32
-CONDITIONS_MAX = 16
-STEP_WINDOW_MAX = 1250
-
 OK, E_KIND, E_AREA, E_COLOR, E_SAMPLES, E_WINDOW, E_ROUND, E_TOO_MANY = 0, -1, -2, -3, -4, -5, -6, -7
 FINISH, ABORT, NEXT = -1, -2, -3
 RECT, CIRCLE, POLYGON = 0, 1, 2
@@ -64,104 +80,6 @@ def props(examples: int) -> settings:
     return settings(max_examples=examples, deadline=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
 
-
-# ---- ctypes mirrors of the C structs --------------------------------------------------------------
-
-real = c_double
-REAL_P = POINTER(real)
-
-
-class CRegion(ctypes.Structure):
-    _fields_ = [("circle", c_int), ("a", real), ("b", real), ("c", real), ("d", real),
-                ("n", c_int), ("xs", real * POLYGON_MAX), ("ys", real * POLYGON_MAX)]
-
-
-class CArea(ctypes.Structure):
-    _fields_ = [("shape", c_int), ("x1", real), ("y1", real), ("x2", real), ("y2", real),
-                ("cx", real), ("cy", real), ("r", real), ("n", c_int), ("xs", REAL_P), ("ys", REAL_P)]
-
-
-class CEnd(ctypes.Structure):
-    _fields_ = [("kind", c_int), ("branch", c_int), ("area", CArea), ("distance_mm", real),
-                ("time_ms", real), ("color", c_int), ("samples", c_int), ("above", real),
-                ("over_ms", real), ("angle_deg", real), ("below_mm", real), ("above_deg", real),
-                ("hold_ms", real)]
-
-
-_INT_FIELDS = {"time_ms": c_int32, "pwm_left": c_int, "pwm_right": c_int, "color": c_int,
-               "scan_active": c_int, "scan_seq": c_int32, "scan_hits": c_int32}
-
-
-class CState(ctypes.Structure):
-    _fields_ = [(name, _INT_FIELDS.get(name, real)) for name in FIELDS]
-
-
-class CAreaCond(ctypes.Structure):
-    _fields_ = [("region", CRegion)]
-
-
-class CDistanceCond(ctypes.Structure):
-    _fields_ = [("mm", real), ("d0", real)]
-
-
-class CTimeCond(ctypes.Structure):
-    _fields_ = [("ms", c_int64), ("t0", c_int32)]
-
-
-class CColorCond(ctypes.Structure):
-    _fields_ = [("color", c_int), ("samples", c_int), ("run", c_int32)]
-
-
-class CStepCond(ctypes.Structure):
-    _fields_ = [("threshold", real), ("window", c_int), ("last_std", real), ("i", c_int), ("n", c_int),
-                ("s", real), ("ss", real), ("shift", real), ("buf", real * STEP_WINDOW_MAX)]
-
-
-class CTurnedCond(ctypes.Structure):
-    _fields_ = [("deg", real), ("h0", real)]
-
-
-class CSonarCond(ctypes.Structure):
-    _fields_ = [("mm", real)]
-
-
-class CPitchCond(ctypes.Structure):
-    _fields_ = [("above_deg", real), ("hold_ms", real), ("since", c_int32)]
-
-
-class CCondUnion(ctypes.Union):
-    _fields_ = [("area", CAreaCond), ("distance", CDistanceCond), ("time", CTimeCond),
-                ("color", CColorCond), ("step", CStepCond), ("turned", CTurnedCond),
-                ("sonar", CSonarCond), ("pitch", CPitchCond)]
-
-
-class CCondition(ctypes.Structure):
-    _fields_ = [("kind", c_int), ("u", CCondUnion)]
-
-
-class CConditionSet(ctypes.Structure):
-    _fields_ = [("n", c_int), ("conditions", CCondition * CONDITIONS_MAX)]
-
-
-# C type name (or the expression of an unnamed type) -> its mirror; offsets are probed with
-# offsetof(base, prefix + field)
-MIRRORS: dict[str, tuple[str, str, type[ctypes.Structure] | type[ctypes.Union]]] = {
-    "aek_region": ("aek_region", "", CRegion),
-    "aek_area": ("aek_area", "", CArea),
-    "aek_end": ("aek_end", "", CEnd),
-    "aek_state": ("aek_state", "", CState),
-    "aek_area_condition": ("aek_area_condition", "", CAreaCond),
-    "aek_distance_condition": ("aek_distance_condition", "", CDistanceCond),
-    "aek_time_condition": ("aek_time_condition", "", CTimeCond),
-    "aek_color_condition": ("aek_color_condition", "", CColorCond),
-    "aek_step_condition": ("aek_step_condition", "", CStepCond),
-    "aek_turned_condition": ("aek_turned_condition", "", CTurnedCond),
-    "aek_sonar_condition": ("aek_sonar_condition", "", CSonarCond),
-    "aek_pitch_condition": ("aek_pitch_condition", "", CPitchCond),
-    "((aek_condition *)0)->u": ("aek_condition", "u.", CCondUnion),
-    "aek_condition": ("aek_condition", "", CCondition),
-    "aek_condition_set": ("aek_condition_set", "", CConditionSet),
-}
 
 S = POINTER(CState)
 SIGNATURES: dict[str, tuple[object, ...]] = {  # name: (restype, *argtypes)
@@ -214,48 +132,12 @@ SIGNATURES: dict[str, tuple[object, ...]] = {  # name: (restype, *argtypes)
 }
 
 
-def _layout_source() -> str:
-    """C that reports sizeof and offsetof for every mirrored struct, so a mirror that drifts from
-    its header fails loudly instead of reading the wrong bytes."""
-    lines = ["#include <stddef.h>", '#include "aek_conditions.h"']
-    for label, (base, prefix, mirror) in MIRRORS.items():
-        ident = re.sub(r"\W+", "_", label).strip("_")
-        lines.append(f"size_t layout_{ident}__size(void) {{ return sizeof({label}); }}")
-        for field, *_ in mirror._fields_:
-            offset = (f"offsetof({base}, {prefix}{field}) - offsetof({base}, {prefix[:-1]})" if prefix
-                      else f"offsetof({base}, {field})")
-            lines.append(f"size_t layout_{ident}_{field}(void) {{ return {offset}; }}")
-    return "\n".join(lines) + "\n"
-
-
 @pytest.fixture(scope="module")
-def lib(tmp_path_factory: pytest.TempPathFactory) -> ctypes.CDLL:
-    probe = tmp_path_factory.mktemp("layout") / "aek_conditions_layout_probe.c"
-    probe.write_text(_layout_source(), encoding="utf-8")
-    try:
-        path = build([*SOURCES, probe], "aek_conditions_test")
-    except NoCompiler as e:  # the C runtime's tests must not pass silently without a compiler
-        pytest.fail(f"the C runtime cannot be tested: {e}")
-    dll = ctypes.CDLL(str(path))
-    for name, (restype, *argtypes) in SIGNATURES.items():
-        fn = getattr(dll, name)
-        fn.restype = restype
-        fn.argtypes = argtypes
-    return dll
+def lib() -> ctypes.CDLL:
+    return load_library(SOURCES, "aek_conditions_test", SIGNATURES)
 
 
 # ---- helpers --------------------------------------------------------------------------------------
-
-
-def bits(v: float) -> bytes:
-    return struct.pack("<d", v)
-
-
-def same(c: float, py: float, what: str = "") -> None:
-    """The same double bit for bit, or NaN on both sides (any NaN)."""
-    if math.isnan(c) and math.isnan(py):
-        return
-    assert bits(c) == bits(py), f"{what}: C {c!r} ({bits(c).hex()}) != Python {py!r} ({bits(py).hex()})"
 
 
 class CPlanEnd:
@@ -311,25 +193,25 @@ def to_c(py: SharedState, c: CState) -> None:
 def assert_region(c: CRegion, py: Region) -> None:
     assert bool(c.circle) == py.circle
     for name in "abcd":
-        same(getattr(c, name), getattr(py, name), f"region.{name}")
+        same(getattr(py, name), getattr(c, name), f"region.{name}")
     assert c.n == len(py.xs) == len(py.ys)
     for i in range(c.n):
-        same(c.xs[i], py.xs[i], f"xs[{i}]")
-        same(c.ys[i], py.ys[i], f"ys[{i}]")
+        same(py.xs[i], c.xs[i], f"xs[{i}]")
+        same(py.ys[i], c.ys[i], f"ys[{i}]")
 
 
 def assert_step(c: CStepCond, py: StepCondition) -> None:
-    same(c.threshold, py.threshold, "threshold")
+    same(py.threshold, c.threshold, "threshold")
     assert c.window == py.window and c.i == py._i and c.n == py._n
-    same(c.last_std, py.last_std, "last_std")
-    same(c.s, py._s, "_s")
-    same(c.ss, py._ss, "_ss")
-    same(c.shift, py._shift, "_shift")
+    same(py.last_std, c.last_std, "last_std")
+    same(py._s, c.s, "_s")
+    same(py._ss, c.ss, "_ss")
+    same(py._shift, c.shift, "_shift")
     w = py.window
     raw = ctypes.string_at(ctypes.addressof(c.buf), 8 * w)
     if raw != struct.pack(f"<{w}d", *py._buf):  # the fast path; else which one, NaNs aside
         for k in range(w):
-            same(c.buf[k], py._buf[k], f"_buf[{k}]")
+            same(py._buf[k], c.buf[k], f"_buf[{k}]")
 
 
 def assert_condition(c: CCondition, py: Condition, region: bool = True) -> None:
@@ -341,8 +223,8 @@ def assert_condition(c: CCondition, py: Condition, region: bool = True) -> None:
         if region:
             assert_region(u.area.region, py._region)
     elif isinstance(py, DistanceCondition):
-        same(u.distance.mm, py.mm, "mm")
-        same(u.distance.d0, py._d0, "_d0")
+        same(py.mm, u.distance.mm, "mm")
+        same(py._d0, u.distance.d0, "_d0")
     elif isinstance(py, TimeCondition):
         assert u.time.ms == max(-TIME_LIMIT, min(TIME_LIMIT, py.ms)) and u.time.t0 == py._t0
     elif isinstance(py, ColorCondition):
@@ -350,14 +232,14 @@ def assert_condition(c: CCondition, py: Condition, region: bool = True) -> None:
     elif isinstance(py, StepCondition):
         assert_step(u.step, py)
     elif isinstance(py, TurnedCondition):
-        same(u.turned.deg, py.deg, "deg")
-        same(u.turned.h0, py._h0, "_h0")
+        same(py.deg, u.turned.deg, "deg")
+        same(py._h0, u.turned.h0, "_h0")
     elif isinstance(py, SonarCondition):
-        same(u.sonar.mm, py.mm, "mm")
+        same(py.mm, u.sonar.mm, "mm")
     else:
         assert isinstance(py, PitchCondition)
-        same(u.pitch.above_deg, py.above_deg, "above_deg")
-        same(u.pitch.hold_ms, py.hold_ms, "hold_ms")
+        same(py.above_deg, u.pitch.above_deg, "above_deg")
+        same(py.hold_ms, u.pitch.hold_ms, "hold_ms")
         assert u.pitch.since == py._since
 
 
@@ -606,7 +488,7 @@ def test_the_step_windows_arithmetic_is_pythons(lib, threshold, window, samples)
             py.start(SharedState())
             lib.aek_step_condition_start(byref(c), byref(CState()))
             assert_step(c, py)  # the shift stays until the next sample, as in Python
-        same(lib.aek_step_condition_add(byref(c), v), py.add(v), f"add #{k}")
+        same(py.add(v), lib.aek_step_condition_add(byref(c), v), f"add #{k}")
         assert_step(c, py)
 
 
@@ -944,49 +826,19 @@ def test_each_kinds_own_functions(lib):
         assert getattr(lib, f"aek_{name}_condition_from_plan")(byref(obj), byref(CPlanEnd(pe).end)) == OK
 
 
-# ---- the C itself ---------------------------------------------------------------------------------
+# ---- the C itself (the probe, the hygiene and the strict builds: test_c_hygiene.py) ----------
 
 
-def test_struct_mirrors_match_the_headers(lib):
-    for label, (_base, _prefix, mirror) in MIRRORS.items():
-        ident = re.sub(r"\W+", "_", label).strip("_")
-        size = getattr(lib, f"layout_{ident}__size")
-        size.restype = c_size_t
-        assert size() == ctypes.sizeof(mirror), label
-        for field, *_ in mirror._fields_:
-            fn = getattr(lib, f"layout_{ident}_{field}")
-            fn.restype = c_size_t
-            assert fn() == getattr(mirror, field).offset, f"{label}.{field}"
+def test_the_sizes_c_reports_are_the_mirrors(lib):
     assert lib.aek_end_sizeof() == ctypes.sizeof(CEnd)
     assert lib.aek_condition_sizeof() == ctypes.sizeof(CCondition)
     assert lib.aek_condition_set_sizeof() == ctypes.sizeof(CConditionSet)
 
 
-def _code_only(text: str) -> str:
-    """The C text without comments and string literals (a comment may say "no malloc")."""
-    text = re.sub(r"/\*.*?\*/", " ", text, flags=re.S)
-    text = re.sub(r"//[^\n]*", " ", text)
-    return re.sub(r'"(?:\\.|[^"\\])*"', '""', text)
-
-
-FORBIDDEN = ("malloc", "calloc", "realloc", "free", "alloca", "printf", "fprintf", "sprintf",
-             "snprintf", "puts", "fputs", "putchar", "exit", "abort")
-
-
 @pytest.mark.parametrize("path", OWN, ids=lambda p: p.name)
-def test_no_heap_no_stdio_no_mutable_statics_no_recursion(path: Path):
-    text = path.read_text(encoding="utf-8")
-    for name in ("malloc", "free", "printf", "fprintf", "puts"):  # not even in a comment
-        assert not re.search(rf"\b{name}\b", text), f"{path.name} mentions {name}"
-    code = _code_only(text)
-    for name in FORBIDDEN:
-        assert not re.search(rf"\b{name}\b", code), f"{path.name} uses {name}"
-    includes = set(re.findall(r"#\s*include\s*[<\"]([^>\"]+)[>\"]", code))
-    assert includes <= {"aek_conditions.h", "aek_geometry.h", "aek_light.h", "aek_real.h", "aek_state.h",
-                        "float.h", "math.h", "stddef.h", "stdint.h"}, includes
-    # a `static` declaration without parentheses is a variable; only constants may be static
-    assert not re.findall(r"\bstatic\s+(?!const\b)[^;(){}]*;", code), f"{path.name} has static state"
-    # no function calls itself (the call graph's only cycles would be direct: checked by hand)
+def test_no_recursion(path: Path):
+    """No function calls itself (the call graph's only cycles would be direct: checked by hand)."""
+    code = code_only(path.read_text(encoding="utf-8"))
     for m in re.finditer(r"^[a-z][\w \*]*?\b(\w+)\s*\([^;{)]*\)\s*\{", code, flags=re.M):
         depth, i = 1, m.end()
         while depth:
@@ -995,45 +847,9 @@ def test_no_heap_no_stdio_no_mutable_statics_no_recursion(path: Path):
         assert not re.search(rf"\b{m.group(1)}\s*\(", code[m.end():i]), f"{m.group(1)} recurses"
 
 
-def test_builds_strictly_as_float_and_as_double():
-    """The robot's build (real = float) and the host's, with warnings against implicit double
-    promotion, narrowing conversions and variable-length arrays as errors."""
-    strict = ("-Wdouble-promotion", "-Wconversion", "-Wvla", "-Wshadow", "-Wstrict-prototypes")
-    try:
-        build(SOURCES, "aek_conditions_double_strict", strict)
-        build(SOURCES, "aek_conditions_float_strict", ("-UAEK_REAL_DOUBLE", *strict))
-    except NoCompiler as e:
-        pytest.fail(f"the C runtime cannot be tested: {e}")
-
-
-LIBM = {"fabs", "fabsf", "sqrt", "sqrtf", "round", "roundf"}
-
-
-@pytest.mark.parametrize("real_flag", ["-DAEK_REAL_DOUBLE", "-UAEK_REAL_DOUBLE"])
-def test_compiles_alone_without_state_or_calls_out(real_flag, tmp_path):
-    """Compiled alone (also as float, the robot's build): no data or bss symbol (no mutable
-    global state), and calls to nothing but the geometry module, libm's fabs, sqrt and round,
-    and the memset that the compiler makes of a zeroing loop."""
-    try:
-        cc = compiler()
-    except NoCompiler as e:
-        pytest.fail(f"the C runtime cannot be tested: {e}")
-    flags = [f for f in FLAGS if f not in ("-shared", "-DAEK_REAL_DOUBLE")]
-    extra = ["-Wvla", "-Wconversion", "-Wshadow"]
-    if not real_flag.startswith("-D"):
-        extra.append("-Wdouble-promotion")
-    obj = tmp_path / "aek_conditions.o"
-    done = subprocess.run([cc, *flags, *extra, real_flag, "-c", "-I", str(RUNTIME_DIR), "-o", str(obj),
-                           str(RUNTIME_DIR / "aek_conditions.c")], capture_output=True, text=True)
-    assert done.returncode == 0, done.stdout + done.stderr
-    nm = subprocess.run(["nm", str(obj)], capture_output=True, text=True)
-    assert nm.returncode == 0, nm.stderr
-    defined = []
-    for line in nm.stdout.splitlines():
-        kind, symbol = line.split()[-2:]
-        assert kind not in "DdBbCGgSsV", f"state: {line}"
-        if kind == "U":
-            assert symbol.startswith("aek_region_") or symbol in LIBM | {"memset"}, line
-        if kind == "T":
-            defined.append(symbol)
-    assert set(defined) >= set(SIGNATURES)
+def test_every_typed_function_is_the_modules_own():
+    """Every function of SIGNATURES is defined in aek_conditions.c (the fixture's library has them
+    all as external symbols, or it fails to type them)."""
+    code = code_only((RUNTIME_DIR / "aek_conditions.c").read_text(encoding="utf-8"))
+    defined = set(re.findall(r"^[a-z][\w \*]*?\b(\w+)\s*\([^;{)]*\)\s*\{", code, flags=re.M))
+    assert defined >= set(SIGNATURES), sorted(set(SIGNATURES) - defined)

@@ -40,6 +40,10 @@ MODULES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
                       _f("floor", "fabs")),
     "aek_controllers": (("aek_real.h", "aek_state.h", "aek_partition.h", "aek_geometry.h",
                          "aek_controllers.h", "math.h", "float.h"), _f("atan2", "fabs", "copysign")),
+    # memset: what the compiler makes of a zeroing loop
+    "aek_conditions": (("aek_real.h", "aek_state.h", "aek_geometry.h", "aek_light.h", "aek_conditions.h",
+                        "math.h", "float.h", "stddef.h", "stdint.h"),
+                       (*_f("fabs", "sqrt", "round"), "memset")),
 }
 HEADERS = sorted(p.name for p in RUNTIME_DIR.glob("*.h"))
 

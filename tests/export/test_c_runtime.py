@@ -44,6 +44,7 @@ from aekrunner.export.cstructs import (
 from aekrunner.export.tables import Tables
 from aekrunner.runtime.fakes import BandFloor, KinematicRobot
 from aekrunner.runtime.interpret import MAX_HOPS, MAX_RESTARTS, Interpreter
+from aekrunner.runtime.scheduler import Scheduler, Task
 from aekrunner.runtime.state import FIELDS
 
 SOURCES = sorted(RUNTIME_DIR.glob("*.c"))
@@ -103,18 +104,41 @@ class Recording(KinematicRobot):
         super().advance(dt_ms)
 
 
+class Recorded(Task):
+    """A task that records (its name, the time) each time it runs, then runs the task it wraps."""
+
+    def __init__(self, inner: Task, calls: list[tuple[str, int]], state: Any) -> None:
+        super().__init__(inner.period_ms, inner.priority)
+        self.inner, self.log, self._state = inner, calls, state  # (Task.calls is its counter)
+        self.label = inner.name
+
+    def start(self) -> None:
+        self.inner.begin()
+
+    def update(self) -> None:
+        self.log.append((self.label, self._state.time_ms))
+        self.inner.update()
+
+    def stop(self) -> None:
+        self.inner.shutdown()
+
+
+def recorded(inner: Task, calls: list[tuple[str, int]], state: Any) -> Task:
+    """``inner`` in a `Recorded` of its own name (a task's name belongs to its class)."""
+    cls = type(f"Recorded_{inner.name}", (Recorded,), {"name": inner.name})
+    return cls(inner, calls, state)
+
+
 def run_python(plan: P.Plan, robot_kw: dict[str, Any], limit_ms: int) -> dict[str, Any]:
     robot = Recording(**robot_kw)
     interp = Interpreter(plan, robot, time_limit_ms=limit_ms, timing=False)
     robot.interp = interp
     calls: list[tuple[str, int]] = []
-    trace_task = next(t for t in interp.scheduler.tasks if t.name == "trace")
-    sup_task = next(t for t in interp.scheduler.tasks if t.name == "supervisor")
-    for task in (trace_task, sup_task):
-        def wrap(task: Any = task, orig: Any = task.update) -> None:
-            calls.append((task.name, interp.state.time_ms))
-            orig()
-        task.update = wrap  # type: ignore[method-assign]
+    # the host's tasks, each in a recording wrapper that takes its place in the same order (the
+    # compiled build's tasks are native objects whose methods cannot be replaced)
+    tasks = [recorded(t, calls, interp.state) if t.name in ("trace", "supervisor") else t
+             for t in interp.scheduler.tasks]
+    interp.scheduler = Scheduler(robot, interp.state, tasks, timing=False)
     result = interp.run()
     corrections = [(e["t_ms"], e["name"]) for e in result.trace.events if e["type"] == "correction"]
     return {"steps": robot.steps, "blocks": result.blocks, "sections": result.sections_reached,
