@@ -190,7 +190,7 @@ def _to_segment(px: float, py: float, seg: Piece) -> tuple[float, float, float, 
     return math.hypot(px - x, py - y), t, x, y
 
 
-def _to_area(x: float, y: float, area: Area) -> float:
+def distance_to_area(x: float, y: float, area: Area) -> float:
     """The distance from (x, y) to the area (0 inside)."""
     if isinstance(area, CircleArea):
         return max(math.hypot(x - area.cx, y - area.cy) - area.r, 0.0)
@@ -206,8 +206,8 @@ def _candidates(seg: Piece, area: Area) -> Iterator[tuple[float, float, float, f
     two convex shapes that do not meet, the least distance is between a vertex of one and the
     other, so these include the nearest point."""
     _, x0, y0, _, x1, y1 = seg
-    yield _to_area(x0, y0, area), 0.0, x0, y0
-    yield _to_area(x1, y1, area), 1.0, x1, y1
+    yield distance_to_area(x0, y0, area), 0.0, x0, y0
+    yield distance_to_area(x1, y1, area), 1.0, x1, y1
     if isinstance(area, CircleArea):
         corners = [(area.cx, area.cy)]
     elif isinstance(area, PolygonArea):
@@ -217,7 +217,7 @@ def _candidates(seg: Piece, area: Area) -> Iterator[tuple[float, float, float, f
         corners = [(xmin, ymin), (xmin, ymax), (xmax, ymin), (xmax, ymax)]
     for cx, cy in corners:
         _, t, x, y = _to_segment(cx, cy, seg)
-        yield _to_area(x, y, area), t, x, y
+        yield distance_to_area(x, y, area), t, x, y
 
 
 def nearest(line: CourseLine, area: Area) -> tuple[float, float, float, float]:

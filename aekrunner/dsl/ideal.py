@@ -24,8 +24,8 @@ from dataclasses import dataclass, field, replace
 from itertools import product
 
 from .. import plan as P
-from ..field import Area, CircleArea, PolygonArea, RectArea
-from .courseline import CourseLine, segment_inside, stretches
+from ..field import Area, PolygonArea
+from .courseline import CourseLine, distance_to_area, segment_inside, stretches
 
 REACH_MM = 50.0  # a trace reaches an area when the line comes this near it (rules' LINE_NEAR_MM)
 SNAP_MM = 60.0  # a trace starting with its sensor this near the line takes the line up there
@@ -226,7 +226,7 @@ class Ray:
         part = segment_inside(self.x, self.y, ex, ey, area)
         if part is not None:
             return part[0] * self.length
-        return self.length if stays_at_end and _near_area(ex, ey, area, 30.0) else NEVER
+        return self.length if stays_at_end and distance_to_area(ex, ey, area) <= 30.0 else NEVER
 
     def first(self, world: World, want: str, within: float) -> float:
         """The first distance at which the sensor reads ``want`` ("black", "white", "gray")."""
@@ -254,15 +254,6 @@ class Ray:
 def _reads(world: World, pose: Pose, want: str) -> bool:
     seen = world.paint.color(*pose.sensor(world.sensor_ahead_mm))
     return seen != "black" if want == "white" else seen == want
-
-
-def _near_area(x: float, y: float, area: Area, grow: float) -> bool:
-    if isinstance(area, CircleArea):
-        return math.hypot(x - area.cx, y - area.cy) <= area.r + grow
-    if isinstance(area, RectArea):
-        return (min(area.x1, area.x2) - grow <= x <= max(area.x1, area.x2) + grow
-                and min(area.y1, area.y2) - grow <= y <= max(area.y1, area.y2) + grow)
-    return area.contains(x, y)
 
 
 def direction(line: CourseLine, p: float) -> float:

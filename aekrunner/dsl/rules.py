@@ -18,6 +18,7 @@ from ..field import Area, PolygonArea, area_within
 from . import ast as A
 from . import text as T
 from .courseline import CourseLine, nearest, stretches
+from .ideal import wrap180
 from .kinds import CONDITIONS, METHODS, condition_syntax, method_syntax
 from .progress import (
     Bound,
@@ -130,8 +131,9 @@ class LintContext:
         faults one of them (Finding.upstream)."""
         spans = {blk.index: b.span for b, blk in _paired(self)}
         for run in self.ideal_runs():
-            if step in run.steps:
-                passed = run.steps[:run.steps.index(step) + 1]
+            k = next((k for k, s in enumerate(run.steps) if s is step), None)
+            if k is not None:
+                passed = run.steps[:k + 1]
                 return tuple((spans[s.block.index].file, spans[s.block.index].line,
                               spans[s.block.index].end_line) for s in passed if s.block.index in spans)
         return ()
@@ -654,7 +656,7 @@ def _contradiction(line: CourseLine, corr: P.Correction, at: float) -> str | Non
     ahead = line.point_at(at + 20.0)
     heading = math.degrees(math.atan2(ahead[1] - y, ahead[0] - x)) % 360.0
     if corr.heading is not None and not corr.heading.relative:
-        if abs((heading - corr.heading.value + 180.0) % 360.0 - 180.0) > 15.0:
+        if abs(wrap180(heading - corr.heading.value)) > 15.0:
             return f"the line runs at {heading:.0f}°, not its {corr.heading.value:g}°"
     for key, value, adjust in (("x", x, corr.x), ("y", y, corr.y)):
         if adjust is not None and not adjust.relative and abs(value - adjust.value) > 30.0:
