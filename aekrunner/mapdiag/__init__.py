@@ -164,7 +164,7 @@ def _validation(source, data: dict, exc, origin: str) -> list[Diagnostic]:
 
 
 MAP_KEYS = frozenset({"name", "field", "courses", "line", "markers", "obstacles", "partitions",
-                      "corrections", "landmarks", "floor"})
+                      "corrections", "landmarks", "floor", "areas"})
 """Top-level keys of a map: a file with none of them is some other file, never echoed."""
 
 

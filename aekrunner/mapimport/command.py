@@ -1,8 +1,10 @@
 """`aek map import DRAWING.svg --out MAP.toml`: the handler behind the thin entry in cli.py.
 
 What it keeps of the drawing: the dark strokes of the line width (the course line, or a mirrored
-pair of them), the sheet's size, the mat's colour (the largest filled rectangle) and the coloured
-filled shapes (as landmarks). The map is written only once it loads and passes its checks.
+pair of them), the sheet's size, the mat's colour (the largest filled rectangle, as `floor.mat`),
+the wide strokes along a course's line (its band, as a `band` area) and the coloured filled shapes
+(as `[[areas]]`: circles as circles, axis-aligned rectangles as rects, other shapes as polygons of
+their outline). The map is written only once it loads and passes its checks.
 """
 
 from __future__ import annotations
@@ -31,10 +33,10 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     imp = sub.add_parser("import", help="read a course drawing (SVG) into a map file",
                          description="Read an SVG drawing of a course (the competition's PDF saved "
                                      "as SVG) and write a map file: the line fitted with lines and "
-                                     "arcs, its start, the sheet's size, the coloured areas as "
-                                     "landmarks (docs/map.md). Exit 0 when written, 1 when the "
-                                     "drawing has errors, 2 on a usage error or a file that cannot "
-                                     "be read or written.")
+                                     "arcs, its start, the sheet's size, the mat's colour, the "
+                                     "band along the line and the coloured areas (docs/map.md). "
+                                     "Exit 0 when written, 1 when the drawing has errors, 2 on a "
+                                     "usage error or a file that cannot be read or written.")
     imp.add_argument("drawing", metavar="DRAWING.svg")
     imp.add_argument("-o", "--out", required=True, metavar="MAP.toml", help="the map file to write")
     imp.add_argument("--line-width", type=number_in(0, 500, open_lo=True, unit="mm"), default=20.0,
@@ -267,9 +269,13 @@ def import_drawing(data: bytes, args: argparse.Namespace, source: str) -> writer
         if math.cos(math.radians(math.degrees(math.atan2(b[1] - a[1], b[0] - a[0])) - mirrored)) < 0:
             rpts = rpts[::-1]
         courses += [first, _course("r", (rpts, right[1], right[2]), (W - x, y))]
-    mat, areas = _areas(data, d)
+    mat, mat_hex, areas = _areas(data, d)
+    lines_by_side = [(courses[0].side, (left if pair is not None else main)[0])]
+    if pair is not None:
+        lines_by_side.append(("r", right[0]))
+    bands = _bands(data, d, lines_by_side, lw)
     name = args.name or _name(Path(args.out).stem)
-    return writer.Imported(name, source, W, H, lw, courses, mat, areas)
+    return writer.Imported(name, source, W, H, lw, courses, mat, bands + areas, mat_hex)
 
 
 def _course(side: str, chain: Chain, start: fit.Pt) -> writer.CourseLine:
@@ -297,37 +303,84 @@ def _mirror(main: Chain, others: list[Chain], W: float, lw: float) -> Chain | No
     return None
 
 
-def _areas(data: bytes, d: svg.Drawing) -> tuple[str, list[writer.Area]]:
-    """The mat's colour and the coloured filled shapes (the mat left out)."""
+def _areas(data: bytes, d: svg.Drawing) -> tuple[str, str | None, list[writer.Area]]:
+    """The mat's colour (in words, and as hex) and the coloured filled shapes (the mat left out)
+    that lie wholly on the sheet."""
     filled = [s for s in d.shapes if s.fill is not None]
     rects = [(s, abs(float(_num(s, "width")) * float(_num(s, "height"))) * svg.scale_of(s.matrix) ** 2)
              for s in filled if s.tag == "rect"]
     mat_shape = max(rects, key=lambda r: r[1])[0] if rects else None
-    mat = ""
+    mat, mat_hex = "", None
     if mat_shape is not None and mat_shape.fill is not None:
-        mat = f"{colour_name(mat_shape.fill)} ({_hex(mat_shape.fill)})"
+        mat_hex = _hex(mat_shape.fill)
+        mat = f"{colour_name(mat_shape.fill)} ({mat_hex})"
     areas = []
+    W, H = d.width_mm, d.height_mm
+
+    def on_sheet(pts) -> bool:
+        return all(0 <= x <= W and 0 <= y <= H for x, y in pts)
+
     for s in filled:
         assert s.fill is not None
         h, sat, v = colorsys.rgb_to_hsv(*s.fill)
         if s is mat_shape or sat < 0.25 or v < 0.15:
             continue
+        name, hexed = colour_name(s.fill), _hex(s.fill)
         if s.tag in ("circle", "ellipse"):
             c = svg.apply(s.matrix, (_num(s, "cx"), _num(s, "cy")))
             r = (_num(s, "r") if s.tag == "circle" else math.sqrt(_num(s, "rx") * _num(s, "ry")))
-            area = writer.Area(colour_name(s.fill), _hex(s.fill), "circle", c, r * svg.scale_of(s.matrix),
-                               line=s.line)
+            r *= svg.scale_of(s.matrix)
+            if r > 0 and on_sheet([(c[0] - r, c[1] - r), (c[0] + r, c[1] + r)]):
+                areas.append(writer.Area(name, hexed, "circle", center=c, radius=r, line=s.line))
+            continue
+        outlines = [sp for sp, _ in paths.flatten(_geometry(data, s), s.matrix, 0.5) if len(sp) >= 3]
+        if not outlines:
+            continue
+        outline = max(outlines, key=lambda sp: abs(_shoelace(sp)))   # the outer one: holes are not kept
+        if math.dist(outline[0], outline[-1]) < 1e-6:
+            outline = outline[:-1]
+        if len(outline) < 3 or abs(_shoelace(outline)) < 1.0 or not on_sheet(outline):
+            continue
+        m = s.matrix
+        if s.tag == "rect" and m[1] == 0 and m[2] == 0 and not (s.attrs.get("rx") or s.attrs.get("ry")):
+            xs, ys = [p[0] for p in outline], [p[1] for p in outline]
+            areas.append(writer.Area(name, hexed, "rect", lo=(min(xs), min(ys)), hi=(max(xs), max(ys)),
+                                     line=s.line))
         else:
-            pts = [p for sp, _ in paths.flatten(_geometry(data, s), s.matrix, 0.5) for p in sp]
-            if not pts:
+            areas.append(writer.Area(name, hexed, "polygon", points=outline, line=s.line))
+    return mat, mat_hex, areas
+
+
+def _shoelace(pts: list[fit.Pt]) -> float:
+    return 0.5 * sum(a[0] * b[1] - b[0] * a[1] for a, b in zip(pts, pts[1:] + pts[:1]))
+
+
+def _bands(data: bytes, d: svg.Drawing, lines: list[tuple[str, list[fit.Pt]]],
+           lw: float) -> list[writer.Area]:
+    """The wide strokes (at least three line widths) that run along a course's line, all of
+    their points within half a line width of it: that course's band, in the stroke's colour.
+    A band that would leave the sheet is left out."""
+    out: list[writer.Area] = []
+    W, H = d.width_mm, d.height_mm
+    for s in d.shapes:
+        if s.stroke is None or s.stroke_width_mm < 3 * lw:
+            continue
+        width = s.stroke_width_mm
+        pts = [p for sp, _ in paths.flatten(_geometry(data, s), s.matrix, 0.5) for p in sp]
+        if len(pts) < 2:
+            continue
+        probe = pts[:: max(1, len(pts) // 60)]
+        for side, line in lines:
+            if any(a.course == side for a in out):
                 continue
-            xs, ys = [p[0] for p in pts], [p[1] for p in pts]
-            c = ((min(xs) + max(xs)) / 2, (min(ys) + max(ys)) / 2)
-            area = writer.Area(colour_name(s.fill), _hex(s.fill), "shape", c,
-                               size=(max(xs) - min(xs), max(ys) - min(ys)), line=s.line)
-        if 0 <= c[0] <= d.width_mm and 0 <= c[1] <= d.height_mm:
-            areas.append(area)
-    return mat, areas
+            if not all(_distance_to(line, q) <= lw / 2 for q in probe):
+                continue
+            half = width / 2
+            if all(half <= x <= W - half and half <= y <= H - half for x, y in line):
+                out.append(writer.Area(colour_name(s.stroke), _hex(s.stroke), "band", course=side,
+                                       width=width, line=s.line))
+            break
+    return out
 
 
 def _num(s: svg.Shape, key: str) -> float:

@@ -16,14 +16,20 @@ from .fit import Piece
 
 @dataclass
 class Area:
-    """A coloured filled shape of the drawing: `kind` circle (with `radius`) or shape (with `size`)."""
+    """A coloured area of the drawing, written as an `[[areas]]` table of its `kind`: circle
+    (`center`, `radius`), rect (`lo`, `hi` corners), polygon (`points`) or band (`course`,
+    `width`). `colour` is its colour in words, `hex` the colour itself."""
 
     colour: str
     hex: str
     kind: str
-    center: tuple[float, float]
+    center: tuple[float, float] = (0.0, 0.0)
     radius: float = 0.0
-    size: tuple[float, float] = (0.0, 0.0)
+    lo: tuple[float, float] = (0.0, 0.0)
+    hi: tuple[float, float] = (0.0, 0.0)
+    points: list[tuple[float, float]] = field(default_factory=list)
+    course: str = ""
+    width: float = 0.0
     line: int = 0
 
 
@@ -46,6 +52,7 @@ class Imported:
     courses: list[CourseLine]
     mat: str = ""
     areas: list[Area] = field(default_factory=list)
+    mat_hex: str | None = None
 
 
 def num(v: float, digits: int = 3) -> str:
@@ -77,6 +84,8 @@ def map_text(m: Imported) -> str:
         out.append(f"description = {_string('the mat is ' + m.mat)}")
     out += ["", "[field]", f"width_mm = {num(m.width_mm)}", f"height_mm = {num(m.height_mm)}", "",
             "[line]", f"width_mm = {num(m.line_width_mm)}"]
+    if m.mat_hex:
+        out += ["", "[floor]", f"mat = {_string(m.mat_hex)}  # the largest filled rectangle"]
     for c in m.courses:
         x, y, h = c.start
         out += ["", f"[courses.{c.side}]", f"closed = {'true' if c.closed else 'false'}"]
@@ -86,10 +95,26 @@ def map_text(m: Imported) -> str:
         out.append("segments = [")
         out += [f"  {segment(p)}," for p in c.pieces]
         out.append("]")
-    for k, a in enumerate(m.areas, 1):
-        shape = (f"a circle of radius {num(a.radius, 1)} mm" if a.kind == "circle"
-                 else f"a shape of {num(a.size[0], 0)} x {num(a.size[1], 0)} mm")
-        note = f"{a.colour} ({a.hex}): {shape}" + (f", SVG line {a.line}" if a.line else "")
-        out += ["", "[[landmarks]]", f"name = {_string(f'{a.colour} {k}')}", f"at = {_point(a.center)}",
-                f"note = {_string(note)}"]
+    k = 0
+    for a in m.areas:
+        if a.kind == "band":
+            name = f"{a.course} band"
+        else:
+            k += 1
+            name = f"{a.colour} {k}"
+        note = f"{a.colour}" + (f", SVG line {a.line}" if a.line else "")
+        out += ["", "[[areas]]", f"name = {_string(name)}", f"kind = {_string(a.kind)}",
+                f"colour = {_string(a.hex)}"]
+        if a.kind == "circle":
+            out += [f"center = {_point(a.center)}", f"radius_mm = {num(a.radius)}"]
+        elif a.kind == "rect":
+            out += [f"min = {_point(a.lo)}", f"max = {_point(a.hi)}"]
+        elif a.kind == "polygon":
+            out.append("points = [")
+            out += ["  " + ", ".join(_point(p) for p in a.points[i:i + 6]) + ","
+                    for i in range(0, len(a.points), 6)]
+            out.append("]")
+        else:
+            out += [f"course = {_string(a.course)}", f"width_mm = {num(a.width)}"]
+        out.append(f"note = {_string(note)}")
     return "\n".join(out) + "\n"

@@ -151,6 +151,10 @@ def _draw_shapes(ax, shapes, style: dict) -> None:
         kw = kw(sh) if callable(kw) else kw
         if kw is None:
             continue
+        if "lw_mm" in kw:  # a stroke as wide as the paint (a band), at the axes' present scale
+            kw = dict(kw)
+            (x0, _), (x1, _) = ax.transData.transform([(0.0, 0.0), (1.0, 0.0)])
+            kw["lw"] = kw.pop("lw_mm") * abs(x1 - x0) * 72.0 / ax.figure.dpi
         if sh.kind == "polygon":
             ax.add_patch(Polygon(sh.points, closed=True, **kw))
         elif sh.kind == "circle":
@@ -160,8 +164,24 @@ def _draw_shapes(ax, shapes, style: dict) -> None:
 
 
 OBSTACLE_FACE = {"slope": "#c9e3c0", "seesaw": "#f1c9a5", "stairs": "#d6c7ee"}
+
+
+def _area_style(under: float, over: float):
+    """Coloured paint in its colour, at zorder `under` the lines or `over` them: filled, or a
+    band as a stroke of its width."""
+    def style(sh) -> dict:
+        z = over if sh.over_line else under
+        if sh.kind == "polyline":
+            return {"color": sh.colour, "lw_mm": sh.width_mm, "solid_joinstyle": "round",
+                    "solid_capstyle": "butt", "zorder": z}
+        return {"facecolor": sh.colour, "edgecolor": "none", "zorder": z}
+    return style
+
+
 RUN_STYLE = {
-    "field": {"facecolor": "white", "edgecolor": "black", "lw": 1.0, "zorder": 0},
+    "field": lambda sh: {"facecolor": sh.colour or "white", "edgecolor": "black", "lw": 1.0, "zorder": 0},
+    "area": _area_style(0.2, 1.2),
+    "gate": {"facecolor": "#555555", "edgecolor": "#222222", "lw": 0.6, "zorder": 2},
     "garage": {"facecolor": "#fff3c4", "edgecolor": "#7a5c00", "lw": 1.2, "zorder": 0.5},
     "obstacle": lambda sh: {"facecolor": OBSTACLE_FACE[sh.detail], "alpha": 0.7, "edgecolor": "#555555",
                             "lw": 0.6, "zorder": 0.8},
@@ -178,17 +198,19 @@ def draw_map(ax, cmap, side: str, layout=None) -> None:
     obstacles, garages and the standing partitions."""
     from ..sim.drawing import map_shapes
 
-    _draw_shapes(ax, map_shapes(cmap, side, layout), RUN_STYLE)
     w, h = cmap.field.width_mm, cmap.field.height_mm
     ax.set_xlim(-100, w + 100)
     ax.set_ylim(-100, h + 100)
+    _draw_shapes(ax, map_shapes(cmap, side, layout), RUN_STYLE)
 
 
 # ---- the map picture (docs/img) -----------------------------------------------------------------
 
-COLORS = {"out": "#1f4e9c", "in": "#b8322a"}
+COLORS = {"out": "#1f4e9c", "in": "#b8322a", "l": "#1f4e9c", "r": "#b8322a"}
 PICTURE_STYLE = {
-    "field": {"facecolor": "white", "edgecolor": "black", "lw": 1.2, "zorder": 0},
+    "field": lambda sh: {"facecolor": sh.colour or "white", "edgecolor": "black", "lw": 1.2, "zorder": 0},
+    "area": _area_style(0.6, 4.0),
+    "gate": {"facecolor": "#555555", "edgecolor": "#222222", "lw": 0.6, "zorder": 5},
     "garage": {"facecolor": "#fff3c4", "edgecolor": "none", "zorder": 1},
     "obstacle": lambda sh: {"facecolor": OBSTACLE_FACE[sh.detail], "edgecolor": "#555555", "lw": 0.8,
                             "alpha": 0.85, "zorder": 2,

@@ -16,8 +16,10 @@ needed, and a lap runs several hundred times faster than real time. Each physics
    pendulum. Terrain is flat here except for its grade and the step events (docs/sim.md §13).
 
 Sensors reuse `sensors.Sensors`: the light sensor reads the colour sensor's reflection, gyro_raw
-is the yaw rate (the hub's IMU) in deg/s plus the offset. All randomness comes from one
-generator seeded by the run's seed, drawn in the same order as the pendulum robot's.
+is the yaw rate (the hub's IMU) in deg/s plus the offset. `color_rgb` reads the colour sensor's
+raw red, green and blue counts from the map's three channel rasters (1024 on reflectance 1).
+All randomness comes from one generator seeded by the run's seed, drawn in the same order as the
+pendulum robot's.
 """
 
 from __future__ import annotations
@@ -31,7 +33,7 @@ import numpy as np
 from . import disturb
 from .diffparams import DiffDriveParams, G
 from .maps import CourseMap
-from .raster import floor_raster
+from .raster import floor_raster, floor_rgb_raster
 from .real import PLANTS, Imperfections
 from .robot import STEEP_RAD, WALL_KINDS, Event, TerrainIndex
 from .seesaw import SeesawBoard
@@ -42,6 +44,19 @@ from .world import World
 MAX_STEP_MS = 4
 DEG = 180.0 / math.pi
 NXT_CONTRAST = 400.0  # the disturbance profiles' light figures are in NXT raw counts of this contrast
+RGB_FULL = 1024.0     # the colour sensor's raw count of each channel on reflectance 1 (a perfect white)
+
+
+RGB_NOISE_BLOCK = 1024  # colour reads whose noise is drawn at once
+
+
+def _count(raw: float) -> float:
+    """A colour channel as the sensor reports it: whole counts, 0 .. 1024."""
+    if raw <= 0.0:
+        return 0.0
+    if raw >= RGB_FULL:
+        return RGB_FULL
+    return float(round(raw))
 
 
 def _drive(d: float, band: float, stretch: float) -> float:
@@ -79,7 +94,7 @@ class DiffDriveRobot:
                  disturbance: str | disturb.DisturbanceProfile = "none",
                  params: DiffDriveParams | None = None, layout: int | str | None = None,
                  start: tuple[float, float, float] | None = None, realtime: float | None = None,
-                 real: str | Imperfections = "real") -> None:
+                 real: str | Imperfections = "real", colour: bool = False) -> None:
         self.map = cmap
         self.side = side
         self.rng = np.random.default_rng(seed)
@@ -145,7 +160,17 @@ class DiffDriveRobot:
         self.sensors = Sensors(seen, self.rng, self.light_model, gyro_offset=p.gyro_offset,
                                sonar_max_mm=p.sonar_max_mm, sonar_beam_deg=p.sonar_beam_deg)
         self._spot = spot_table(self.raster, p.light_spot_mm).sample
+        self._rgb_spots: tuple | None = None   # the channels' spot tables, on the first color_rgb
+        self._rgb_noise: list[float] = []  # the colour reads' noise, drawn ahead
+        self._rgb_next = 0
+        if colour:  # a strategy that reads the colour sensor: the tables now, not in the run
+            self._rgb_spots = self._colour_tables()
+        # the day's light errors on the RGB counts' scale: an NXT count is this many of them
+        self._rgb_k = RGB_FULL * self._contrast / NXT_CONTRAST
         self._battery = self.sensors.battery_mv
+        # the IMU's own noise and the day's, independent (none on the ideal robot)
+        own = 0.0 if self.real.is_ideal else p.imu_noise_dps
+        self._imu_noise = math.hypot(own, p.imu_residual * self.faults.gyro_noise)
         self._field = (cmap.field.width_mm, cmap.field.height_mm)
         self.terrain = TerrainIndex(cmap)
         rim_mm = p.wheel_radius * 1000.0
@@ -184,10 +209,17 @@ class DiffDriveRobot:
         return self._enc
 
     def gyro_raw(self) -> float:
-        """The hub IMU's yaw rate: offset + deg/s counter-clockwise (drift and noise added)."""
+        """The hub IMU's yaw rate: offset + deg/s counter-clockwise, in the gyro's steps of
+        0.07 deg/s, with its own noise and what the start-up calibration leaves of the day's
+        offset error and drift (docs/sim.md, section 13)."""
         if self._pending:
             self._sync()
-        return self.sensors.gyro(self._rz, self._t_ms / 1000)
+        p, f = self.params, self.faults
+        t = self._t_ms / 1000
+        rate = math.degrees(self._rz) + p.imu_residual * (f.gyro_offset_error + f.gyro_drift_per_s * t)
+        if self._imu_noise:
+            rate += self._imu_noise * self.sensors.normal()
+        return p.gyro_offset + round(rate / p.imu_lsb_dps) * p.imu_lsb_dps
 
     def battery_mv(self) -> float:
         return self._battery(self._t_ms / 1000)
@@ -201,6 +233,46 @@ class DiffDriveRobot:
         refl = self._spot(self._x * 1000.0 + ahead * c, self._y * 1000.0 + ahead * s)
         t = self._t_ms / 1000
         return self.sensors.light((self._white - refl) / self._contrast, t, self._battery(t))
+
+    def color_rgb(self) -> tuple[float, float, float]:
+        """The colour sensor's raw (red, green, blue) counts: each channel's reflectance over the
+        spot times 1024 (reflectance 1 reads 1024), with the day's light errors (gain, offset,
+        flicker and noise, on the reflection's scale: NXT counts times 1024 x contrast / 400),
+        rounded to whole counts and clipped to 0 .. 1024. Its noise comes from the run's
+        generator, three normals a call, drawn ahead in blocks (one numpy call per 1024 reads)."""
+        if self._pending:
+            self._sync()
+        if self._rgb_spots is None:
+            self._rgb_spots = self._colour_tables()
+        red, green, blue = self._rgb_spots
+        c, s = math.cos(self._phi), math.sin(self._phi)
+        ahead = self.params.light_ahead_mm
+        x, y = self._x * 1000.0 + ahead * c, self._y * 1000.0 + ahead * s
+        f, k = self.faults, self._rgb_k
+        shift = f.light_offset * k
+        if f.flicker_amplitude:
+            t = self._t_ms / 1000
+            shift += f.flicker_amplitude * k * math.sin(2 * math.pi * f.flicker_hz * t + f.flicker_phase)
+        gain = RGB_FULL * f.light_gain
+        r = gain * red(x, y) + shift
+        g = gain * green(x, y) + shift
+        b = gain * blue(x, y) + shift
+        if f.light_noise:
+            i = self._rgb_next
+            ahead_noise = self._rgb_noise
+            if i + 3 > len(ahead_noise):
+                ahead_noise = self._rgb_noise = self.rng.standard_normal(3 * RGB_NOISE_BLOCK).tolist()
+                i = 0
+            sd = f.light_noise * k
+            r += ahead_noise[i] * sd
+            g += ahead_noise[i + 1] * sd
+            b += ahead_noise[i + 2] * sd
+            self._rgb_next = i + 3
+        return _count(r), _count(g), _count(b)
+
+    def _colour_tables(self) -> tuple:
+        spot = self.params.light_spot_mm
+        return tuple(spot_table(r, spot).sample for r in floor_rgb_raster(self.map))
 
     def sonar_mm(self) -> float:
         if self._pending:

@@ -42,6 +42,10 @@ class DiffDriveParams:
     sonar_max_mm: float = 2000.0
     sonar_beam_deg: float = 35.0
     gyro_offset: float = 600.0        # gyro_raw at rest: the runtime's default offset
+    imu_lsb_dps: float = 0.07         # the hub IMU's (LSM6DS3TR-C) gyro step at +-2000 dps
+    imu_noise_dps: float = 0.1        # estimate, rms a sample: a few mdps/sqrt(Hz) over 416 Hz
+    imu_residual: float = 0.1         # of the day's gyro offset error and drift, what the start-up
+    #                                   calibration leaves (the profiles' figures are the NXT's)
 
     @classmethod
     def spike(cls) -> DiffDriveParams:

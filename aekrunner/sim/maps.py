@@ -71,6 +71,14 @@ Length = Annotated[float, Field(gt=0, le=LIMIT_MM, allow_inf_nan=False)]
 FieldLength = Annotated[float, Field(gt=0, le=FIELD_LIMIT_MM, allow_inf_nan=False)]
 Point = tuple[Num, Num]
 Reflectance = Annotated[float, Field(ge=0, le=1)]
+COLOUR_WORDS = 'a colour `"#rrggbb"`: sRGB hex, such as `"#4db85e"`'
+Colour = Annotated[str, Field(pattern=r"^#[0-9A-Fa-f]{6}$", description=COLOUR_WORDS)]
+
+
+def colour_rgb(colour: str) -> tuple[float, float, float]:
+    """The reflectance of each channel of a `"#rrggbb"` colour: the hex value / 255 (linear in the
+    hex value, a simplification: no sRGB gamma)."""
+    return tuple(int(colour[k:k + 2], 16) / 255.0 for k in (1, 3, 5))  # type: ignore[return-value]
 
 
 class Straight(_Model):
@@ -338,7 +346,56 @@ class MysteryCircle(_Model):
         return [(cx - r, cy - r), (cx + r, cy - r), (cx + r, cy + r), (cx - r, cy + r)]
 
 
-Obstacle = Annotated[Slope | Seesaw | Stairs | MysteryCircle, Field(discriminator="kind")]
+
+
+
+class Gate(_Model):
+    """A gate across the line: two square posts, `width_mm` apart (the clear width between them),
+    either side of `center` across `heading_deg` (the direction a robot drives through it)."""
+
+    kind: Literal["gate"]
+    name: str
+    course: Side
+    center: Point
+    heading_deg: Num
+    width_mm: Length
+    post_mm: Length = 20.0
+
+    def posts(self) -> list[list[tuple[float, float]]]:
+        """The corners of each post (left of the direction of travel first), counter-clockwise."""
+        h = math.radians(self.heading_deg)
+        c, s = math.cos(h), math.sin(h)
+        half, off = self.post_mm / 2, (self.width_mm + self.post_mm) / 2
+        out = []
+        for side in (1.0, -1.0):
+            out.append([(self.center[0] + u * c - (side * off + v) * s,
+                         self.center[1] + u * s + (side * off + v) * c)
+                        for u, v in ((-half, -half), (half, -half), (half, half), (-half, half))])
+        return out
+
+    def post_segments(self) -> list[tuple[tuple[float, float], tuple[float, float]]]:
+        """Each post as a wall's centre line for the physics: a stub along the direction of travel
+        at the post's centre, so that a wall as thick as the post is a round post of the square's
+        width (the physics' approximation of the square)."""
+        h = math.radians(self.heading_deg)
+        c, s = math.cos(h), math.sin(h)
+        off, q = (self.width_mm + self.post_mm) / 2, 1e-3 * self.post_mm
+        out = []
+        for side in (1.0, -1.0):
+            px, py = self.center[0] - side * off * s, self.center[1] + side * off * c
+            out.append(((px - q * c, py - q * s), (px + q * c, py + q * s)))
+        return out
+
+    def footprint(self) -> list[tuple[float, float]]:
+        """The corners of the rectangle covering both posts, counter-clockwise."""
+        h = math.radians(self.heading_deg)
+        c, s = math.cos(h), math.sin(h)
+        hu, hv = self.post_mm / 2, self.width_mm / 2 + self.post_mm
+        return [(self.center[0] + u * c - v * s, self.center[1] + u * s + v * c)
+                for u, v in ((-hu, -hv), (hu, -hv), (hu, hv), (-hu, hv))]
+
+
+Obstacle = Annotated[Slope | Seesaw | Stairs | MysteryCircle | Gate, Field(discriminator="kind")]
 
 
 class PartitionSlot(_Model):
@@ -413,6 +470,68 @@ class MapCircle(_Model):
 MapArea = Annotated[MapRect | MapCircle, Field(discriminator="kind")]
 
 
+class _Paint(_Model):
+    """Coloured paint on the floor (`[[areas]]`), painted in file order; `over_line` paints it
+    over the lines (interrupting them, as a gray marker does) rather than under them."""
+
+    name: str
+    colour: Colour = Field(description=COLOUR_WORDS)
+    over_line: bool = True
+
+    def outline(self) -> list[tuple[float, float]]:
+        """Points that bound it (its corners; a circle's bounding box), for the field check."""
+        raise NotImplementedError
+
+
+class CircleArea(_Paint):
+    kind: Literal["circle"]
+    center: Point
+    radius_mm: Length
+
+    def outline(self) -> list[tuple[float, float]]:
+        (cx, cy), r = self.center, self.radius_mm
+        return [(cx - r, cy - r), (cx + r, cy - r), (cx + r, cy + r), (cx - r, cy + r)]
+
+
+class RectArea(_Paint):
+    kind: Literal["rect"]
+    min: Point
+    max: Point
+
+    @model_validator(mode="after")
+    def _ordered(self) -> RectArea:
+        if not (self.min[0] < self.max[0] and self.min[1] < self.max[1]):
+            raise MapValueError("`min` must be below and left of `max`", "min")
+        return self
+
+    def outline(self) -> list[tuple[float, float]]:
+        (x0, y0), (x1, y1) = self.min, self.max
+        return [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+
+
+class PolygonArea(_Paint):
+    kind: Literal["polygon"]
+    points: tuple[Point, ...] = Field(min_length=3)
+
+    def outline(self) -> list[tuple[float, float]]:
+        return [tuple(p) for p in self.points]  # type: ignore[misc]
+
+
+class BandArea(_Paint):
+    """A strip `width_mm` wide centred on `course`'s line, all along it (the white band)."""
+
+    kind: Literal["band"]
+    course: Side
+    width_mm: Length
+    over_line: bool = False
+
+    def outline(self) -> list[tuple[float, float]]:
+        return []   # checked against its line (_check_map)
+
+
+Area = Annotated[CircleArea | RectArea | PolygonArea | BandArea, Field(discriminator="kind")]
+
+
 class Correction(_Model):
     """A reference correction point: the values that hold on the line at `at` (and all through
     `within` on a straight). `dx_mm`, `dy_mm` and `dheading_deg` are nudges."""
@@ -456,11 +575,13 @@ class FieldSize(_Model):
 
 
 class Floor(_Model):
-    """Reflectance (0 black .. 1 perfect white) of the floor, the lines and the gray markers."""
+    """Reflectance (0 black .. 1 perfect white) of the floor, the lines and the gray markers, and
+    the colour of a coloured mat (`mat`; without it the floor is white of reflectance `white`)."""
 
     white: Reflectance = 0.90
     black: Reflectance = 0.06
     gray: Reflectance = 0.48
+    mat: Colour | None = Field(default=None, description=COLOUR_WORDS)
 
     @model_validator(mode="after")
     def _order(self) -> Floor:
@@ -491,6 +612,19 @@ class CourseMap(_Model):
     partitions: Partitions | None = None
     corrections: tuple[Correction, ...] = ()
     landmarks: tuple[Landmark, ...] = ()
+    areas: tuple[Area, ...] = ()
+
+    @property
+    def coloured(self) -> bool:
+        """Whether the floor has colours (a `floor.mat` or `[[areas]]`): then the simulator
+        renders its three channels, and a white-floor map keeps its one."""
+        return self.floor.mat is not None or bool(self.areas)
+
+    def mat_rgb(self) -> tuple[float, float, float]:
+        """The bare floor's reflectance per channel: the mat's colour, else `floor.white`."""
+        if self.floor.mat is None:
+            return (self.floor.white,) * 3
+        return colour_rgb(self.floor.mat)
 
     @model_validator(mode="after")
     def _consistent(self) -> CourseMap:
@@ -503,7 +637,14 @@ class CourseMap(_Model):
 
     @cached_property
     def _digest(self) -> str:
-        text = json.dumps(self.model_dump(mode="json", by_alias=True), sort_keys=True, separators=(",", ":"))
+        data = self.model_dump(mode="json", by_alias=True)
+        # keys added to the format later are left out while they hold their defaults, so that a
+        # map that does not use them keeps its digest (and its cached rasters)
+        if not data["areas"]:
+            del data["areas"]
+        if data["floor"]["mat"] is None:
+            del data["floor"]["mat"]
+        text = json.dumps(data, sort_keys=True, separators=(",", ":"))
         return hashlib.sha256(f"aekrunner-map/{FORMAT}\n{text}".encode()).hexdigest()
 
     def line_of(self, side: str) -> Course:
@@ -595,7 +736,7 @@ def _check_map(m: CourseMap) -> None:
     for i, mk in enumerate(m.markers):
         on_line(mk.course, mk.center, f"markers[{i}]", ("markers", i, "center"), ("markers", i, "course"))
     for what, items in (("obstacles", m.obstacles), ("corrections", m.corrections),
-                        ("landmarks", m.landmarks)):
+                        ("landmarks", m.landmarks), ("areas", m.areas)):
         _unique([x.name for x in items], what)
     for i, ob in enumerate(m.obstacles):
         known(ob.course, f"obstacles[{i}] (`{ob.name}`)", ("obstacles", i, "course"))
@@ -617,6 +758,15 @@ def _check_map(m: CourseMap) -> None:
     for i, lm in enumerate(m.landmarks):
         known(lm.course, f"landmarks[{i}] (`{lm.name}`)", ("landmarks", i, "course"))
         inside([lm.at], f"landmarks[{i}] (`{lm.name}`)", ("landmarks", i, "at"))
+    for i, area in enumerate(m.areas):
+        what = f"areas[{i}] (`{area.name}`)"
+        if isinstance(area, BandArea):
+            band = known(area.course, what, ("areas", i, "course"))
+            assert band is not None
+            inside([(x, y) for _, x, y, _ in band.samples(10.0)], f"{what}, {area.width_mm:g} mm wide,",
+                   ("areas", i, "width_mm"), area.width_mm / 2)
+        else:
+            inside(area.outline(), what, ("areas", i))
 
 
 def parse_map(text: str, source: str = "<string>") -> CourseMap:

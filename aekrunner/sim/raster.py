@@ -7,6 +7,12 @@ exact distance to the line's centre, so an edge falls where it is to a fraction 
 summed-area table makes the average over the sensor's spot O(1) at any position, however small the
 spot (`spot` tabulates it for the simulated sensor). Rasters are cached per process and on disk,
 keyed by the map's digest and RASTER_VERSION.
+
+A map with colours (a `floor.mat`, `[[areas]]`) is rendered as three channel images, red, green
+and blue, each a reflectance raster like the one above (`floor_rgb_raster`: what a colour
+sensor's three photodiodes see); its one reflectance raster (`floor_raster`) is then the mean of
+the three, pixel by pixel: the reflection a colour sensor reads under its white LEDs. A map
+without them keeps the white floor's rendering, unchanged.
 """
 
 from __future__ import annotations
@@ -16,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .maps import Arc, CourseMap, Straight
+from .maps import Arc, BandArea, CircleArea, CourseMap, PolygonArea, RectArea, Straight
 from .rastercache import CacheStats, cache_dir, read_npz, register_memory_cache, write_npz
 
 RASTER_VERSION = 1
@@ -55,44 +61,151 @@ def _window(shape: tuple[int, int], px: float, pts: np.ndarray, pad: float):
     return (slice(r0, r1), slice(c0, c1)), X, Y
 
 
-def render_floor(cmap: CourseMap, mm_per_px: float = MM_PER_PX) -> np.ndarray:
-    """The floor's reflectance as uint8 (255 = reflectance 1): white floor, black lines and
-    mystery ring, gray markers painted over the line."""
-    px = float(mm_per_px)
-    shape = (math.ceil(cmap.field.height_mm / px), math.ceil(cmap.field.width_mm / px))
-    half = cmap.line.width_mm / 2
+def _line_distance(segments, shape: tuple[int, int], px: float, reach: float) -> np.ndarray:
+    """The distance of each pixel centre to the nearest of `segments`, computed where it is
+    within `reach` (inf beyond)."""
     dist = np.full(shape, np.inf, dtype=np.float64)
-    segments = [seg for c in cmap.courses.values() for seg in c.segments]
-    segments += [Arc(kind="arc", center=ob.center, radius_mm=ob.radius_mm, start_deg=0.0, sweep_deg=360.0)
-                 for ob in cmap.obstacles if ob.kind == "mystery_circle" and ob.ring]
     for seg in segments:
         pts = np.array([seg.point(seg.length * k / 32) for k in range(33)])
         if isinstance(seg, Arc):   # the chord points miss the arc's bulge by at most R(1 - cos(sweep/64))
             pad_arc = seg.radius_mm * (1 - math.cos(math.radians(abs(seg.sweep_deg) / 64)))
         else:
             pad_arc = 0.0
-        win, X, Y = _window(shape, px, pts, half + 2 * px + pad_arc)
+        win, X, Y = _window(shape, px, pts, reach + pad_arc)
         np.minimum(dist[win], _segment_distance(seg, X, Y), out=dist[win])
+    return dist
+
+
+def _lines(cmap: CourseMap) -> list[Straight | Arc]:
+    """The segments painted black: both lines and the mystery circles' rings."""
+    segments: list[Straight | Arc] = [seg for c in cmap.courses.values() for seg in c.segments]
+    segments += [Arc(kind="arc", center=ob.center, radius_mm=ob.radius_mm, start_deg=0.0, sweep_deg=360.0)
+                 for ob in cmap.obstacles if ob.kind == "mystery_circle" and ob.ring]
+    return segments
+
+
+def _marker_share(mk, shape: tuple[int, int], px: float):
+    """The window of a gray marker and the share of each of its pixels that the marker covers."""
+    h = math.radians(mk.heading_deg)
+    c, s = math.cos(h), math.sin(h)
+    win, X, Y = _window(shape, px, np.array(mk.corners()), 2 * px)
+    u = (X - mk.center[0]) * c + (Y - mk.center[1]) * s
+    v = (Y - mk.center[1]) * c - (X - mk.center[0]) * s
+    box = np.maximum(np.abs(u) - mk.length_mm / 2, np.abs(v) - mk.width_mm / 2)
+    return win, np.clip(0.5 - box / px, 0.0, 1.0)
+
+
+def render_floor(cmap: CourseMap, mm_per_px: float = MM_PER_PX) -> np.ndarray:
+    """The floor's reflectance as uint8 (255 = reflectance 1): white floor, black lines and
+    mystery ring, gray markers painted over the line. A map with colours: the mean of its three
+    channels (`render_floor_rgb`), rounded."""
+    px = float(mm_per_px)
+    if cmap.coloured:
+        return _mono(_render_rgb(cmap, px))
+    shape = (math.ceil(cmap.field.height_mm / px), math.ceil(cmap.field.width_mm / px))
+    half = cmap.line.width_mm / 2
+    dist = _line_distance(_lines(cmap), shape, px, half + 2 * px)
     f = cmap.floor
     refl = f.white + (f.black - f.white) * np.clip((half - dist) / px + 0.5, 0.0, 1.0)
     for mk in cmap.markers:
-        h = math.radians(mk.heading_deg)
-        c, s = math.cos(h), math.sin(h)
-        win, X, Y = _window(shape, px, np.array(mk.corners()), 2 * px)
-        u = (X - mk.center[0]) * c + (Y - mk.center[1]) * s
-        v = (Y - mk.center[1]) * c - (X - mk.center[0]) * s
-        box = np.maximum(np.abs(u) - mk.length_mm / 2, np.abs(v) - mk.width_mm / 2)
-        share = np.clip(0.5 - box / px, 0.0, 1.0)
+        win, share = _marker_share(mk, shape, px)
         refl[win] += (f.gray - refl[win]) * share
     return np.rint(refl * 255.0).astype(np.uint8)
+
+
+def render_floor_rgb(cmap: CourseMap, mm_per_px: float = MM_PER_PX) -> np.ndarray:
+    """The floor's red, green and blue reflectance as uint8, shape (3, rows, cols), painted in
+    order: the mat, the areas under the lines, the lines (and mystery rings), the areas over
+    them, the gray markers. Every edge is anti-aliased by the lines' one-pixel ramp."""
+    return _channels(_render_rgb(cmap, float(mm_per_px)))
+
+
+def _channels(rgb: np.ndarray) -> np.ndarray:
+    return np.rint(rgb * 255.0).astype(np.uint8)
+
+
+def _mono(rgb: np.ndarray) -> np.ndarray:
+    """The reflection under white light: the mean of the three channels' reflectance."""
+    return np.rint((rgb[0] + rgb[1] + rgb[2]) / 3.0 * 255.0).astype(np.uint8)
+
+
+def _area_share(cmap: CourseMap, area, shape: tuple[int, int], px: float):
+    """The window of an area and the share of each of its pixels that the paint covers: the
+    one-pixel ramp on the pixel centre's signed distance to the area's edge."""
+    if isinstance(area, BandArea):
+        segments = cmap.line_of(area.course).segments
+        half = area.width_mm / 2
+        dist = _line_distance(segments, shape, px, half + 2 * px)
+        rows = np.nonzero(np.isfinite(dist).any(axis=1))[0]
+        cols = np.nonzero(np.isfinite(dist).any(axis=0))[0]
+        win = (slice(int(rows[0]), int(rows[-1]) + 1), slice(int(cols[0]), int(cols[-1]) + 1))
+        return win, np.clip((half - dist[win]) / px + 0.5, 0.0, 1.0)
+    win, X, Y = _window(shape, px, np.array(area.outline()), 2 * px)
+    if isinstance(area, CircleArea):
+        signed = np.hypot(X - area.center[0], Y - area.center[1]) - area.radius_mm
+    elif isinstance(area, RectArea):
+        (x0, y0), (x1, y1) = area.min, area.max
+        signed = np.maximum(np.maximum(x0 - X, X - x1), np.maximum(y0 - Y, Y - y1))
+    else:
+        assert isinstance(area, PolygonArea)
+        signed = _polygon_signed(np.array(area.points, dtype=float), X, Y)
+    return win, np.clip(0.5 - signed / px, 0.0, 1.0)
+
+
+def _polygon_signed(pts: np.ndarray, X: np.ndarray, Y: np.ndarray) -> np.ndarray:
+    """Signed distance of pixel centres to a polygon's outline: negative inside (even-odd)."""
+    dist = np.full(np.broadcast_shapes(X.shape, Y.shape), np.inf)
+    inside = np.zeros(dist.shape, dtype=bool)
+    for (x0, y0), (x1, y1) in zip(pts, np.roll(pts, -1, axis=0)):
+        dx, dy = x1 - x0, y1 - y0
+        L2 = dx * dx + dy * dy
+        t = np.clip(((X - x0) * dx + (Y - y0) * dy) / L2, 0.0, 1.0) if L2 > 0 else np.zeros_like(dist)
+        np.minimum(dist, np.hypot(X - (x0 + t * dx), Y - (y0 + t * dy)), out=dist)
+        if y0 != y1:
+            crosses = (min(y0, y1) <= Y) & (max(y0, y1) > Y)
+            at = x0 + (Y - y0) * dx / dy
+            inside ^= crosses & (at > X)
+    return np.where(inside, -dist, dist)
+
+
+def _render_rgb(cmap: CourseMap, px: float) -> np.ndarray:
+    """The three channels' reflectance, float, shape (3, rows, cols)."""
+    shape = (math.ceil(cmap.field.height_mm / px), math.ceil(cmap.field.width_mm / px))
+    f = cmap.floor
+    rgb = np.empty((3, *shape), dtype=np.float64)
+    for k, v in enumerate(cmap.mat_rgb()):
+        rgb[k] = v
+
+    def paint(win, share, colour) -> None:
+        for k, v in enumerate(colour):
+            rgb[k][win] += (v - rgb[k][win]) * share
+
+    from .maps import colour_rgb
+
+    for area in (a for a in cmap.areas if not a.over_line):
+        win, cover = _area_share(cmap, area, shape, px)
+        paint(win, cover, colour_rgb(area.colour))
+    half = cmap.line.width_mm / 2
+    dist = _line_distance(_lines(cmap), shape, px, half + 2 * px)
+    share = np.clip((half - dist) / px + 0.5, 0.0, 1.0)
+    rgb += (f.black - rgb) * share
+    for area in (a for a in cmap.areas if a.over_line):
+        win, cover = _area_share(cmap, area, shape, px)
+        paint(win, cover, colour_rgb(area.colour))
+    for mk in cmap.markers:
+        win, cover = _marker_share(mk, shape, px)
+        paint(win, cover, (f.gray,) * 3)
+    return rgb
 
 
 class FloorRaster:
     """The floor's reflectance, read as the light sensor reads it: `sample` averages over the
     spot (an axis-aligned square with the area of a disc of `spot_mm` diameter)."""
 
-    def __init__(self, image: np.ndarray, mm_per_px: float, digest: str, outside: float = 1.0) -> None:
+    def __init__(self, image: np.ndarray, mm_per_px: float, digest: str, outside: float = 1.0,
+                 coloured: bool = False) -> None:
         self.image = image
+        self.coloured = coloured   # a raster of a map with colours: its floor is no single white
         self.image.flags.writeable = False
         self.mm_per_px = float(mm_per_px)
         self.digest = digest
@@ -177,14 +290,19 @@ class FloorRaster:
 
 STATS = CacheStats()
 _MEMORY: dict[tuple[str, float], FloorRaster] = {}
+_RGB_MEMORY: dict[tuple[str, float], tuple[FloorRaster, FloorRaster, FloorRaster]] = {}
 register_memory_cache(_MEMORY)
+register_memory_cache(_RGB_MEMORY)
+CHANNELS = ("r", "g", "b")
 
 
-def cache_path(cmap: CourseMap, mm_per_px: float = MM_PER_PX, directory: Path | None = None) -> Path:
-    return (directory or cache_dir()) / f"floor-v{RASTER_VERSION}-{mm_per_px:g}mm-{cmap.digest()}.npz"
+def cache_path(cmap: CourseMap, mm_per_px: float = MM_PER_PX, directory: Path | None = None,
+               kind: str = "floor") -> Path:
+    """The disk cache file of the map's raster: `kind` "floor" (reflectance) or "floor-rgb"."""
+    return (directory or cache_dir()) / f"{kind}-v{RASTER_VERSION}-{mm_per_px:g}mm-{cmap.digest()}.npz"
 
 
-def _read(path: Path, digest: str, px: float, shape: tuple[int, int]) -> np.ndarray | None:
+def _read(path: Path, digest: str, px: float, shape: tuple[int, ...]) -> np.ndarray | None:
     z = read_npz(path, STATS)
     if z is None:
         return None
@@ -205,23 +323,88 @@ def _write(path: Path, image: np.ndarray, digest: str, px: float) -> None:
               version=np.array(RASTER_VERSION), mm_per_px=np.array(px))
 
 
+def _shape(cmap: CourseMap, px: float) -> tuple[int, int]:
+    return math.ceil(cmap.field.height_mm / px), math.ceil(cmap.field.width_mm / px)
+
+
 def floor_raster(cmap: CourseMap, mm_per_px: float = MM_PER_PX, *, disk: bool = True,
                  directory: Path | None = None) -> FloorRaster:
-    """The map's floor raster: from memory, else from the disk cache, else rendered (and saved)."""
+    """The map's floor raster: from memory, else from the disk cache, else rendered (and saved).
+    Rendering a map with colours fills the channel rasters' caches too (`floor_rgb_raster`)."""
     px = float(mm_per_px)
     key = (cmap.digest(), px)
     if key in _MEMORY:
         STATS.memory_hits += 1
         return _MEMORY[key]
-    shape = (math.ceil(cmap.field.height_mm / px), math.ceil(cmap.field.width_mm / px))
     path = cache_path(cmap, px, directory) if disk else None
-    image = _read(path, key[0], px, shape) if path else None
+    image = _read(path, key[0], px, _shape(cmap, px)) if path else None
     if image is not None:
         STATS.disk_hits += 1
+    elif cmap.coloured:
+        image = _render_both(cmap, px, disk=disk, directory=directory)
     else:
         image = render_floor(cmap, px)
         STATS.renders += 1
         if path:
             _write(path, image, key[0], px)
-    raster = _MEMORY[key] = FloorRaster(image, px, key[0], outside=cmap.floor.white)
+    return _keep(cmap, image, px)
+
+
+def _keep(cmap: CourseMap, image: np.ndarray, px: float) -> FloorRaster:
+    """The reflectance raster of `image`, kept in memory."""
+    digest = cmap.digest()
+    if cmap.coloured:
+        raster = FloorRaster(image, px, digest, outside=sum(cmap.mat_rgb()) / 3.0, coloured=True)
+    else:
+        raster = FloorRaster(image, px, digest, outside=cmap.floor.white)
+    _MEMORY[(digest, px)] = raster
     return raster
+
+
+def _render_both(cmap: CourseMap, px: float, *, disk: bool, directory: Path | None) -> np.ndarray:
+    """Renders a map with colours once: its channel rasters go to their caches, and its
+    reflectance image (saved too) is returned (and kept in memory, when the channels were asked
+    for)."""
+    rgb = _render_rgb(cmap, px)
+    STATS.renders += 1
+    image, channels = _mono(rgb), _channels(rgb)
+    digest = cmap.digest()
+    if disk:
+        _write(cache_path(cmap, px, directory), image, digest, px)
+        _write(cache_path(cmap, px, directory, "floor-rgb"), channels, digest, px)
+    _RGB_MEMORY[(digest, px)] = _rgb_rasters(cmap, channels, px)
+    return image
+
+
+def _rgb_rasters(cmap: CourseMap, channels: np.ndarray, px: float):
+    digest = cmap.digest()
+    return tuple(FloorRaster(channels[k], px, f"{digest}-{name}", outside=v, coloured=True)
+                 for k, (name, v) in enumerate(zip(CHANNELS, cmap.mat_rgb())))
+
+
+def floor_rgb_raster(cmap: CourseMap, mm_per_px: float = MM_PER_PX, *, disk: bool = True,
+                     directory: Path | None = None) -> tuple[FloorRaster, FloorRaster, FloorRaster]:
+    """The map's red, green and blue rasters (each like `floor_raster`'s, its digest the map's
+    with `-r`, `-g`, `-b`), cached in memory and on disk like it. A map without colours has
+    three equal channels, its reflectance raster's image."""
+    px = float(mm_per_px)
+    key = (cmap.digest(), px)
+    if key in _RGB_MEMORY:
+        STATS.memory_hits += 1
+        return _RGB_MEMORY[key]
+    if not cmap.coloured:
+        mono = floor_raster(cmap, px, disk=disk, directory=directory)
+        rasters = tuple(FloorRaster(mono.image, px, f"{key[0]}-{name}", outside=cmap.floor.white)
+                        for name in CHANNELS)
+        _RGB_MEMORY[key] = rasters  # type: ignore[assignment]
+        return _RGB_MEMORY[key]
+    path = cache_path(cmap, px, directory, "floor-rgb") if disk else None
+    channels = _read(path, key[0], px, (3, *_shape(cmap, px))) if path else None
+    if channels is None:
+        image = _render_both(cmap, px, disk=disk, directory=directory)
+        if key not in _MEMORY:
+            _keep(cmap, image, px)
+        return _RGB_MEMORY[key]
+    STATS.disk_hits += 1
+    _RGB_MEMORY[key] = _rgb_rasters(cmap, channels, px)
+    return _RGB_MEMORY[key]

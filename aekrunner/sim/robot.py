@@ -25,13 +25,13 @@ from .real import PLANTS, Boot, Imperfections
 from .seesaw import SeesawBoard
 from .sensors import LightModel, Sensors
 from .spot import spot_table
-from .world import PARTITION, WALL, World
+from .world import GATE, PARTITION, WALL, World
 
 STEP_S = 0.004
 MAX_STEP_MS = 4
 SPIN_S = 0.04  # a wheel spinning on a step edge runs ahead of the ground over about this long
 STEEP_RAD = math.radians(15)  # steeper than any ramp: the wheel is rolling over a step's edge
-WALL_KINDS = {"partition": PARTITION, "garage": WALL, "edge": WALL}
+WALL_KINDS = {"partition": PARTITION, "gate": GATE, "garage": WALL, "edge": WALL}
 
 
 class TerrainIndex:
@@ -303,6 +303,20 @@ class SimRobot:
         return self._battery(self._t_ms / 1000) - 1000.0 * real.battery_resistance_ohm * drawn
 
     def light_raw(self) -> float:
+        t_ms, refl, led = self._under_sensor()
+        t = t_ms / 1000
+        return self._light((self._white - refl) / self._contrast, t, self._battery(t), led)
+
+    def color_rgb(self) -> tuple[float, float, float]:
+        """The NXT light sensor has no colour: its grey level in all three, 1024 times the
+        floor's reflectance under the spot (the light reading's spot and sampling time, no
+        noise and no random draws)."""
+        v = 1024.0 * self._under_sensor()[1]
+        return v, v, v
+
+    def _under_sensor(self) -> tuple[float, float, float]:
+        """(the light sensor's sampling time in ms, the floor's reflectance under its spot, its
+        LED's share of the light on the floor) now."""
         if self._pending:
             self._sync()
         t_ms = float(self._t_ms)
@@ -317,9 +331,7 @@ class SimRobot:
         ahead = self._light_ahead
         if self._light_pitch:
             led, ahead = self.light_model.geometry(pitch, self._axle_mm)
-        refl = self._spot(x + ahead * math.cos(h), y + ahead * math.sin(h))
-        t = t_ms / 1000
-        return self._light((self._white - refl) / self._contrast, t, self._battery(t), led)
+        return t_ms, self._spot(x + ahead * math.cos(h), y + ahead * math.sin(h)), led
 
     def _sampled(self, t_ms: float) -> tuple[float, float, float, float, float]:
         """(pitch rate, x, y, heading, tilt from the floor's normal) at physics time `t_ms` (now or a

@@ -103,6 +103,11 @@ class Sensors:
         self._k += 1
         return float(v)
 
+    def normal(self) -> float:
+        """One standard normal of the run's generator, from the block drawn ahead (another
+        sensor's own noise, such as the SPIKE hub's IMU)."""
+        return self._noise()
+
     def battery_mv(self, t_s: float) -> float:
         return self.f.battery_start_mv - self.f.battery_sag_mv_per_s * t_s
 

@@ -8,7 +8,8 @@ pixel and axis, and a reading interpolates bilinearly between the four nodes aro
 value as the summed-area table gives, to rounding, at a quarter of the work.
 
 Most of the floor is plain white, so the nodes are kept in tiles, and a tile whose spot footprint
-holds a single shade keeps one number instead. Spots that reach the field's edge are clipped there
+holds a single shade keeps one number instead: the lightest shade on a white floor, any shade on
+a map with colours (its green mat, its white band). Spots that reach the field's edge are clipped there
 and are not bilinear; they, and any position within a pixel of them, fall back to the raster.
 """
 
@@ -22,7 +23,7 @@ import numpy as np
 from .raster import RASTER_VERSION, SQUARE_PER_DIAMETER, FloorRaster
 from .rastercache import CacheStats, cache_dir, read_npz, register_memory_cache, write_npz
 
-SPOT_VERSION = 1
+SPOT_VERSION = 2
 
 SHIFT = 5                 # 2**SHIFT node intervals per tile side: 16 pixels
 TILE = 1 << SHIFT
@@ -92,7 +93,8 @@ class SpotTable:
         pad = int(math.ceil(self.a)) + 1       # pixels a tile's spots reach beyond it
         size = half + 2 * pad + 1              # pixels per side of a tile's block
         nt_r, nt_c = self._rows_tiles, self._cols_tiles
-        # a tile is plain when its block is all the lightest shade (every paint is darker)
+        # a tile is plain when its block is all the lightest shade (every paint is darker); on a
+        # map with colours, when it is all one shade, whichever (its sum of squares tells)
         sat, top = raster.sat, int(image.max())
         c0 = np.clip(np.arange(nt_c) * half - pad, 0, cols)
         c1 = np.clip(np.arange(nt_c) * half - pad + size, 0, cols)
@@ -100,8 +102,18 @@ class SpotTable:
         r1 = np.clip(np.arange(nt_r) * half - pad + size, 0, rows)
         n = (r1 - r0)[:, None] * (c1 - c0)[None, :]
         total = sat[r1][:, c1] - sat[r0][:, c1] - sat[r1][:, c0] + sat[r0][:, c0]
-        plain = (total == n * top) & (n > 0)
-        tiles: list = [top / 255.0 if flat else None for flat in plain.ravel().tolist()]
+        if raster.coloured:
+            sq = np.zeros((rows + 1, cols + 1), dtype=np.int64)
+            np.cumsum(np.cumsum(image.astype(np.int64) ** 2, axis=0), axis=1, out=sq[1:, 1:])
+            total2 = sq[r1][:, c1] - sq[r0][:, c1] - sq[r1][:, c0] + sq[r0][:, c0]
+            total = total.astype(np.int64)
+            plain = (total * total == n * total2) & (n > 0)
+            shade = np.where(plain, total // np.maximum(n, 1), 0)
+            tiles: list = [v / 255.0 if flat else None
+                           for flat, v in zip(plain.ravel().tolist(), shade.ravel().tolist())]
+        else:
+            plain = (total == n * top) & (n > 0)
+            tiles = [top / 255.0 if flat else None for flat in plain.ravel().tolist()]
         # the other tiles all at once: each block's own summed-area table (small exact integers),
         # then the weights on both sides give the spot mean at every node
         js, is_ = np.nonzero(~plain)
@@ -171,12 +183,12 @@ def cache_path(raster: FloorRaster, spot_mm: float, directory: Path | None = Non
 
 def _save(path: Path, table: SpotTable) -> None:
     index = [k for k, t in enumerate(table.tiles) if t.__class__ is not float]
-    plain = [t for t in table.tiles if t.__class__ is float]
+    plain = [t for t in table.tiles if t.__class__ is float]   # in tile order
     values = np.array([np.asarray(table.tiles[k]) for k in index]).reshape(len(index), WIDTH * WIDTH)
     write_npz(path, STATS, ".spot-", version=np.array(SPOT_VERSION), digest=np.array(table.raster.digest),
               mm_per_px=np.array(table.raster.mm_per_px), spot_mm=np.array(table.spot_mm),
               shift=np.array(SHIFT), count=np.array(table.tile_count), index=np.array(index, dtype=np.int64),
-              plain=np.array(plain[0] if plain else 1.0), values=values)
+              plain=np.array(plain, dtype=np.float64), values=values)
 
 
 def _load(path: Path, raster: FloorRaster, spot_mm: float) -> list | None:
@@ -190,16 +202,19 @@ def _load(path: Path, raster: FloorRaster, spot_mm: float) -> list | None:
               and float(z["mm_per_px"]) == raster.mm_per_px and float(z["spot_mm"]) == spot_mm
               and int(z["shift"]) == SHIFT and int(z["count"]) == probe.tile_count
               and values.dtype == np.float64 and values.shape == (len(index), WIDTH * WIDTH)
-              and (len(index) == 0 or 0 <= index.min() <= index.max() < probe.tile_count))
+              and (len(index) == 0 or 0 <= index.min() <= index.max() < probe.tile_count)
+              and len(np.unique(index)) == len(index)
+              and z["plain"].dtype == np.float64 and z["plain"].shape == (probe.tile_count - len(index),))
     except (KeyError, TypeError, ValueError):
         ok = False
     if not ok:
         STATS.bad_files += 1
         return None
-    tiles: list = [float(z["plain"])] * probe.tile_count
+    tiles: list = [None] * probe.tile_count
     for k, row in zip(index.tolist(), values):
         tiles[k] = memoryview(row)
-    return tiles
+    shades = iter(z["plain"].tolist())
+    return [next(shades) if t is None else t for t in tiles]
 
 
 def spot_table(raster: FloorRaster, spot_mm: float, *, disk: bool = True,

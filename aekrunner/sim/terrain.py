@@ -70,6 +70,8 @@ def terrain_at(cmap: CourseMap, x: float, y: float,
     for ob in cmap.obstacles:
         if ob.kind == "mystery_circle":  # flat
             continue
+        if ob.kind == "gate":  # its posts are walls
+            continue
         surface = TERRAIN[ob.kind]
         (ox, oy), *_ = ob.box()
         c, s = math.cos(math.radians(ob.heading_deg)), math.sin(math.radians(ob.heading_deg))

@@ -1,4 +1,5 @@
-"""The static walls of a map for the physics: partitions of a layout, garage walls, field edges."""
+"""The static walls of a map for the physics: partitions of a layout, gates' posts, garage walls,
+field edges."""
 
 from __future__ import annotations
 
@@ -7,6 +8,8 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from .maps import CourseMap
+
+GATE_POST_HEIGHT_MM = 150.0   # the height of a gate's posts, for the physics and the sonar
 
 
 @dataclass(frozen=True, slots=True)
@@ -17,14 +20,14 @@ class Wall:
     b: tuple[float, float]
     thickness_mm: float
     height_mm: float
-    kind: str   # "partition", "garage" or "edge"
+    kind: str   # "partition", "gate" (a gate's post), "garage" or "edge"
     name: str
 
 
 def walls(cmap: CourseMap, layout: int | str | None = None, *, partitions: bool = True) -> tuple[Wall, ...]:
     """Static walls: the partitions of `layout` (index or name; None for the map's default), the
-    garage walls (just outside the garage's clear inside), and the field edges (inner face on the
-    edge of the field)."""
+    gates' posts (each a stub as thick as the post: a round post), the garage walls (just outside
+    the garage's clear inside), and the field edges (inner face on the edge of the field)."""
     out: list[Wall] = []
     p = cmap.partitions
     if p is not None and partitions:
@@ -32,6 +35,10 @@ def walls(cmap: CourseMap, layout: int | str | None = None, *, partitions: bool 
         for name in p.layout(layout).present:
             a, b = p.ends(slots[name])
             out.append(Wall(a, b, p.thickness_mm, p.height_mm, "partition", name))
+    for ob in cmap.obstacles:
+        if ob.kind == "gate":
+            out += [Wall(a, b, ob.post_mm, GATE_POST_HEIGHT_MM, "gate", f"{ob.name} {which} post")
+                    for which, (a, b) in zip(("left", "right"), ob.post_segments())]
     for side, c in cmap.courses.items():
         if (g := c.garage) is None:
             continue

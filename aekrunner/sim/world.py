@@ -15,11 +15,11 @@ from dataclasses import dataclass, field
 
 import pymunk
 
-ROBOT, PARTITION, WALL, OBSTACLE = 1, 2, 3, 4
+ROBOT, PARTITION, WALL, OBSTACLE, GATE = 1, 2, 3, 4, 5
 ROBOT_CATEGORY = 0b1
 WORLD_CATEGORY = 0b10
 SONAR_FILTER = pymunk.ShapeFilter(mask=pymunk.ShapeFilter.ALL_MASKS() ^ ROBOT_CATEGORY)
-KIND_NAMES = {PARTITION: "partition", WALL: "wall", OBSTACLE: "obstacle"}
+KIND_NAMES = {PARTITION: "partition", WALL: "wall", OBSTACLE: "obstacle", GATE: "gate"}
 
 Point = tuple[float, float]
 
@@ -60,7 +60,7 @@ class World:
         self._boxes: list[tuple[float, float, float, float]] | None = None  # static shapes' boxes
         self._last_dt: float | None = None  # length of the previous step, see `step`
         self.awake = True
-        for kind in (PARTITION, WALL, OBSTACLE):
+        for kind in (PARTITION, WALL, OBSTACLE, GATE):
             space.on_collision(ROBOT, kind, begin=self._begin)
 
     # ---- building -------------------------------------------------------

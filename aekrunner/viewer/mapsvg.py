@@ -1,7 +1,8 @@
-"""The field as SVG, to scale in millimetres: both lines (the chosen course in black), the gray
-markers, obstacles, garages, the partitions of the run's layout, start poses and the map's own
-reference correction points. The field itself is sim/drawing.map_shapes, drawn here in SVG as
-run/plots.py draws it with matplotlib."""
+"""The field as SVG, to scale in millimetres: the mat and the coloured areas in their colours,
+both lines (the chosen course in black), the gray markers, obstacles, garages, the partitions of
+the run's layout, the gates' posts, start poses and the map's own reference correction points.
+The field itself is sim/drawing.map_shapes, drawn here in SVG as run/plots.py draws it with
+matplotlib."""
 
 from __future__ import annotations
 
@@ -41,9 +42,16 @@ def field_svg(cmap, side: str, layout=None) -> str:
     f = Frame(cmap.field.height_mm)
     w, h = cmap.field.width_mm, cmap.field.height_mm
     shapes = map_shapes(cmap, side, layout)
+    mat = f' style="fill:{cmap.floor.mat}"' if cmap.floor.mat else ""
     out = ['<g id="layer-floor">',
            f'<rect id="field"{attrs(x=0, y=0, width=num(w), height=num(h))} data-width="{num(w)}" '
-           f'data-height="{num(h)}"/></g>', '<g id="layer-grid"></g>', '<g id="layer-field">']
+           f'data-height="{num(h)}"{mat}/>']
+    lines_seen = False
+    for sh in shapes:
+        lines_seen = lines_seen or sh.role == "line"
+        if sh.role == "area" and not lines_seen:
+            out.append(area(f, sh))
+    out += ['</g>', '<g id="layer-grid"></g>', '<g id="layer-field">']
     for sh in shapes:
         if sh.role == "garage":
             (x0, y0), _, (x1, y1), _ = sh.points
@@ -66,7 +74,11 @@ def field_svg(cmap, side: str, layout=None) -> str:
             out.append(label(f, cx, cy, sh.name, "lbl map-lbl", text_anchor="middle"))
     out.append("</g>")
     out.append('<g id="layer-lines">')
+    lines_seen = False
     for sh in shapes:
+        if sh.role == "area" and lines_seen:  # painted over the lines
+            out.append(area(f, sh))
+        lines_seen = lines_seen or sh.role == "line"
         if sh.role == "line":  # the chosen course last, on top
             tag = "polygon" if sh.closed else "polyline"
             cls = "line chosen" if sh.chosen else "line other"
@@ -76,7 +88,8 @@ def field_svg(cmap, side: str, layout=None) -> str:
             out.append(f'<polygon class="marker"{attrs(points=f.points(sh.points))}><title>{esc(sh.name)}'
                        f'</title></polygon>')
     out.append("</g>")
-    out.append(_partitions(f, [sh for sh in shapes if sh.role == "partition"]))
+    out.append(_partitions(f, [sh for sh in shapes if sh.role == "partition"],
+                           [sh for sh in shapes if sh.role == "gate"]))
     out.append('<g id="layer-starts">')
     for s, course in cmap.courses.items():
         st = course.start
@@ -109,11 +122,30 @@ def _values(k) -> str:
     return ", ".join(parts)
 
 
-def _partitions(f: Frame, slots: list) -> str:
-    """Standing partitions solid, empty slots dashed."""
-    if not slots:
+def area(f: Frame, sh) -> str:
+    """An area of paint in its colour: a circle, a polygon, or a band (a wide stroke)."""
+    title = f"<title>{esc(sh.name)}</title>"
+    if sh.kind == "circle":
+        u, v = f.xy(*sh.points[0])
+        return (f'<circle class="area"{attrs(cx=u, cy=v, r=num(sh.radius_mm))} style="fill:{sh.colour}">'
+                f'{title}</circle>')
+    if sh.kind == "polygon":
+        return (f'<polygon class="area"{attrs(points=f.points(sh.points))} style="fill:{sh.colour}">'
+                f'{title}</polygon>')
+    tag = "polygon" if sh.closed else "polyline"
+    return (f'<{tag} class="area band"{attrs(points=f.points(sh.points))} stroke-width="{num(sh.width_mm)}" '
+            f'style="fill:none;stroke:{sh.colour}">{title}</{tag}>')
+
+
+def _partitions(f: Frame, slots: list, posts: list | None = None) -> str:
+    """Standing partitions solid, empty slots dashed; the gates' posts."""
+    posts = posts or []
+    if not slots and not posts:
         return '<g id="layer-partitions"></g>'
     out = ['<g id="layer-partitions">']
+    for sh in posts:
+        out.append(f'<polygon class="gate"{attrs(points=f.points(sh.points))}><title>{esc(sh.name)}'
+                   f'</title></polygon>')
     for sh in slots:
         a, b = sh.points
         cx, cy = (a[0] + b[0]) / 2, (a[1] + b[1]) / 2

@@ -45,8 +45,41 @@ def test_a_3_mb_drawing_imports_in_under_5_s_to_the_true_length(tmp_path):
     assert (m.field.width_mm, m.field.height_mm, m.line.width_mm) == (4000, 2000, 20)
     start = m.line_of("l").start
     assert (start.x_mm, start.y_mm, start.heading_deg) == (800, 1600, 0)  # y up: the path's start
-    assert {lm.name for lm in m.landmarks} == {"red 1", "blue 2"}
-    assert "green" in m.description
+    assert m.floor.mat == "#2e8b3a" and "green" in m.description
+    assert [(a.name, a.kind, a.colour) for a in m.areas] == [
+        ("l band", "band", "#ffffff"), ("red 1", "circle", "#e60012"), ("blue 2", "circle", "#005aff")]
+    band, red = m.areas[0], m.areas[1]
+    assert band.width_mm == 320 and not band.over_line
+    assert red.center == (2000, 1000) and red.radius_mm == 50 and red.over_line
+    assert m.landmarks == ()
+
+
+def test_coloured_shapes_become_areas_that_the_simulator_paints(tmp_path):
+    extra = ('<rect x="100" y="100" width="80" height="40" fill="#ffd700"/>'
+             '<rect x="300" y="100" width="80" height="40" fill="#ffd700" transform="rotate(30 340 120)"/>'
+             '<polygon points="3700,100 3900,100 3800,250" fill="#0000ff"/>'
+             '<ellipse cx="3000" cy="300" rx="40" ry="10" fill="#ff0000"/>'
+             '<circle cx="3990" cy="1000" r="50" fill="#ff0000"/>'       # off the sheet: left out
+             '<rect x="10" y="10" width="20" height="20" fill="#808080"/>')  # gray: no area
+    (tmp_path / "c.svg").write_text(course_svg(extra=extra))
+    r = aek("c.svg", "--out", "c.toml", cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    assert "7 coloured areas" in r.stdout
+    m = load_map(tmp_path / "c.toml")
+    kinds = [(a.name, a.kind) for a in m.areas]
+    assert kinds == [("l band", "band"), ("red 1", "circle"), ("blue 2", "circle"), ("yellow 3", "rect"),
+                     ("yellow 4", "polygon"), ("blue 5", "polygon"), ("red 6", "circle")]
+    rect, turned, tri, ellipse = m.areas[3], m.areas[4], m.areas[5], m.areas[6]
+    assert (rect.min, rect.max) == ((100, 1860), (180, 1900))     # y up
+    assert len(turned.points) == 4 and len(tri.points) == 3
+    assert ellipse.radius_mm == pytest.approx(20)
+    from aekrunner.sim.raster import render_floor_rgb
+
+    rgb = render_floor_rgb(m)
+    assert tuple(int(rgb[k][int(1880 // 2), int(140 // 2)]) for k in range(3)) == (0xFF, 0xD7, 0x00)
+    assert tuple(int(rgb[k][int(1800 // 2), int(3800 // 2)]) for k in range(3)) == (0x00, 0x00, 0xFF)
+    assert tuple(int(rgb[k][int(1600 // 2), int(1000 // 2)]) for k in range(3)) == (15, 15, 15)   # line
+    assert tuple(int(rgb[k][int(1700 // 2), int(1000 // 2)]) for k in range(3)) == (255, 255, 255)  # band
 
 
 def test_transforms_px_units_start_and_side(tmp_path):
