@@ -302,6 +302,35 @@ class Profile:
     a_r: float | None = None
     gyro_offset: float | None = None
     battery_mv: float | None = None
+    heading: str = "odometry"  # or "imu": the heading from the gyro's yaw rate, the hub's IMU
+
+
+BUILTIN_PROFILES: dict[str, Profile] = {
+    "nxt": Profile(name="nxt"),
+    # The ET Robocon Basic-class SPIKE Prime robot "Re-HackS" (docs/sim.md, section 13): 57 mm
+    # wheels (measured; 56 nominal), a 112 mm tread, no balancing, the hub's IMU for the heading.
+    "spike_rehacks": Profile(name="spike_rehacks", wheel_radius_mm=28.5, half_tread_mm=56.0,
+                             drive="direct", heading="imu"),
+}
+"""Profiles every strategy may extend (`profile mine extends spike_rehacks {}`); a strategy that
+declares none runs on `nxt`."""
+
+
+@dataclass(frozen=True, slots=True)
+class Hue:
+    """A colour class: hues from `lo_deg` to `hi_deg` (through 0 when `lo_deg` > `hi_deg`)."""
+
+    name: str
+    lo_deg: float
+    hi_deg: float
+
+
+COLOR_NAMES: tuple[str, ...] = ("white", "gray", "black", "red", "yellow", "green", "blue")
+"""Every colour a `color` end condition can name, in the order of their codes (0, 1, 2, ...):
+the first three come from the reflection, the others from the colour sensor's hue."""
+
+DEFAULT_HUES: tuple[Hue, ...] = (Hue("red", 330.0, 20.0), Hue("yellow", 35.0, 75.0),
+                                 Hue("green", 80.0, 170.0), Hue("blue", 180.0, 260.0))
 
 
 @dataclass(frozen=True, slots=True)
@@ -310,6 +339,10 @@ class Light:
     black: float = 800.0
     gray: float | None = None
     smoothing: int = 1
+    hues: tuple[Hue, ...] = DEFAULT_HUES  # checked in this order; the first that holds wins
+    saturation_pct: float = 35.0  # the least saturation of a hue's colour
+    brightness_pct: float = 10.0  # the least brightness (HSV value) of a hue's colour
+    rgb: bool = False  # read the colour sensor: the strategy names a hue's colour or sets one
 
 
 @dataclass(frozen=True, slots=True)

@@ -215,12 +215,13 @@ class ColorCond(ConditionNode):
     """Ends when the light sensor sees ``color``, held for ``hold`` consecutive samples."""
 
     kind: Literal["color"] = "color"
-    color: Literal["white", "black", "gray"]
+    color: Literal["white", "black", "gray", "red", "yellow", "green", "blue"]
     hold: Value | None = None
     branch: Target | None = None
 
     syntax: ClassVar[S.ConditionSyntax] = S.ConditionSyntax(
-        "color", (S.Arg("color", choices=("white", "black", "gray"), plan="color"),
+        "color", (S.Arg("color", choices=("white", "black", "gray", "red", "yellow", "green", "blue"),
+                        plan="color"),
                   S.Arg("hold", S.COUNT, word="for", optional=True, what="`for` (a number of samples)",
                         plan="samples", default=1)),
         "the light sensor classifies the floor as this colour", held=True)
@@ -573,9 +574,14 @@ class Profile(Node):
 
 
 class LightField(Node):
+    """A reading (`white 94`), the window (`smoothing 5`), a colour's hue range
+    (`red 330 deg .. 20 deg`, with ``to``) or a least saturation or brightness (`saturation 35 %`)."""
+
     kind: Literal["light_field"] = "light_field"
-    key: Literal["white", "black", "gray", "smoothing"]
+    key: Literal["white", "black", "gray", "smoothing", "red", "yellow", "green", "blue",
+                 "saturation", "brightness"]
     value: Value
+    to: Value | None = None
 
 
 class Light(Node):

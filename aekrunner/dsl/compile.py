@@ -20,14 +20,14 @@ from .places import Places
 from .scope import blocks as scoped_blocks
 from .scope import conditions, effective
 from .symbols import Values
-from .validate import Checked
+from .validate import HUE_KEYS, LEAST_KEYS, Checked, light_percent
 
 
 class CompileError(Exception):
     """Raised for a strategy that has errors; run `check` to see them."""
 
 
-BUILTIN_PROFILE = P.Profile(name="nxt")
+BUILTIN_PROFILE = P.BUILTIN_PROFILES["nxt"]
 PLAN_ENDS: dict[str, type[P.EndCondition]] = {c.kind: c for c in P.END_CONDITIONS}
 PLAN_METHODS: dict[str, type[P.Method]] = {m.kind: m for m in P.METHODS}
 
@@ -46,6 +46,7 @@ class Compiler:
         self.values = Values(self.syms, Reporter())
         self.light = P.Light()
         self.inherited: dict[str, dict[str, tuple]] = {}  # see profile_values
+        self.roots: dict[str, P.Profile | None] = {}  # see builtin_root
 
     # ---- values ---------------------------------------------------------
     def num(self, v: A.Value, dim: str) -> float:
@@ -101,10 +102,28 @@ class Compiler:
             self.inherited[prof.name] = values
         return values
 
+    def builtin_root(self, p: A.Profile) -> P.Profile | None:
+        """The built-in profile that ``p``'s chain of `extends` ends in, if it ends in one."""
+        walked: list[str] = []
+        cur = p
+        while cur.name not in self.roots and cur.base is not None and cur.base in self.syms.profiles:
+            walked.append(cur.name)
+            cur = self.syms.profiles[cur.base]
+        if cur.name in self.roots:
+            root = self.roots[cur.name]
+        else:
+            root = P.BUILTIN_PROFILES.get(cur.base) if cur.base is not None else None
+            self.roots[cur.name] = root
+        for name in walked:  # remembered, so that a long chain is walked once in all
+            self.roots[name] = root
+        return root
+
     def profile(self, p: A.Profile) -> P.Profile:
-        kw: dict = {}
+        root = self.builtin_root(p)
+        kw: dict = {} if root is None else {
+            f.name: getattr(root, f.name) for f in dataclasses.fields(root) if f.name != "name"}
         for key, vals in self.profile_values(p).items():
-            if key in ("drive", "gains"):
+            if key in ("drive", "gains", "heading"):
                 kw[key] = vals[0].name
             elif key == "k_f":
                 kw[key] = tuple(self.num(v, "none") for v in vals)
@@ -120,9 +139,22 @@ class Compiler:
         light = self.syms.light
         if light is None:
             return P.Light()
-        kw: dict[str, Any] = {f.key: self.num(f.value, "none") for f in light.fields}
+        kw: dict[str, Any] = {}
+        hues = {h.name: h for h in P.DEFAULT_HUES}
+        for f in light.fields:
+            if f.to is not None:
+                hues[f.key] = P.Hue(f.key, self.num(f.value, "angle"), self.num(f.to, "angle"))
+                kw["rgb"] = True
+            elif f.key in LEAST_KEYS:
+                least = light_percent(self.values, f.value, "")
+                assert least is not None, "validated values resolve"
+                kw[f"{f.key}_pct"] = least
+                kw["rgb"] = True
+            else:
+                kw[f.key] = self.num(f.value, "none")
         if "smoothing" in kw:
             kw["smoothing"] = int(kw["smoothing"])
+        kw["hues"] = tuple(hues[h.name] for h in P.DEFAULT_HUES)
         return P.Light(**kw)
 
     def correction(self, c: A.Correction) -> P.Correction:
@@ -189,6 +221,9 @@ class Compiler:
                     built.append(self.decision(i, sec, sub, nxt))
                 else:
                     built.append(self.exit(i, sec, sub))
+        if not self.light.rgb and any(isinstance(e, P.ColorEnd) and e.color in HUE_KEYS
+                                      for b in built if isinstance(b, P.Block) for e in b.conditions):
+            self.light = dataclasses.replace(self.light, rgb=True)  # a colour to tell by its hue
         return P.Plan(
             name=self.s.name,
             map=self.s.course.map if self.s.course else None,

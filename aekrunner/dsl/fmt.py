@@ -59,7 +59,7 @@ FIELD_PARTS: dict[str, Callable[[Any], tuple[str, str]]] = {
     "detect": lambda f: ("detect", f"{f.name} from {T.value(f.start)} to {T.value(f.end)}"),
     "correct": lambda f: ("correct", ", ".join(f.names)),
     "profile_field": lambda f: (f.key, " ".join(T.value(v) for v in f.values)),
-    "light_field": lambda f: (f.key, T.value(f.value)),
+    "light_field": lambda f: (f.key, T.value(f.value) + (f" .. {T.value(f.to)}" if f.to is not None else "")),
 }
 
 

@@ -5,7 +5,9 @@ Why: a strategy can be free of every local mistake and still fail as a whole. Tw
 a block deleted, an area copied from the block before: each block reads well, but the robot
 meets the blocks in places where their ends cannot hold, and the run ends on a guard. The ideal
 run finds these by walking the plan over the map with a robot that traces the line's centre,
-drives straight at its aim, turns on the spot and sees the paint under its light sensor exactly.
+drives straight at its aim, turns on the spot and sees the paint under its light sensor exactly
+(on a colour map, the mat and the areas of paint too, by the names a `color` end gives them: a
+hue only for a strategy that reads the colour sensor, else the reflection's white, gray or black).
 A real run can only do worse, so a block whose ideal run already ends on its guard, runs off
 the field or into a wall is a finding (rules L041..L047 read the walk).
 
@@ -41,46 +43,112 @@ MAX_CELLS = 10_000  # a piece of line covering more cells than this is left out 
 
 
 @dataclass(frozen=True)
+class Colour:
+    """What the light sensor reads over one paint of a colour map: ``reflection`` ("white",
+    "gray" or "black": the class of the light it reflects) and ``hue`` ("red", "yellow",
+    "green", "blue", or None when the paint is too grey or too dark for one), which only a
+    strategy that reads the colour sensor sees."""
+
+    reflection: str = "white"
+    hue: str | None = None
+
+    def name(self, rgb: bool) -> str:
+        return self.hue if rgb and self.hue is not None else self.reflection
+
+
+@dataclass(frozen=True)
+class Patch:
+    """An area of coloured paint (a map's `[[areas]]`) and what the sensor reads over it. Its
+    shape is ``area`` (a circle, rectangle or polygon of the field) or, for a band along a
+    course, the points within ``half_mm`` of ``band``, that course's line. ``over_line``:
+    painted over the lines (hiding them) rather than under them."""
+
+    name: str
+    colour: Colour
+    area: Area | None = None
+    band: CourseLine | None = None
+    half_mm: float = 0.0
+    over_line: bool = True
+    _cells: dict[tuple[int, int], list[tuple[float, float, float, float]]] = field(
+        default_factory=dict, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        if self.band is not None:
+            _index(self._cells, (self.band,), self.half_mm)
+
+    def contains(self, x: float, y: float) -> bool:
+        if self.band is not None:
+            return _near(self._cells, x, y, self.half_mm)
+        return self.area is not None and self.area.contains(x, y)
+
+
+@dataclass(frozen=True)
 class Paint:
     """What the light sensor can see on the field: the lines (black), the rings of the mystery
-    circles (black), and the gray markers painted over the lines."""
+    circles (black), and the gray markers painted over the lines. On a colour map, also the
+    mat's colour (the bare floor; white on a map without one) and the areas of coloured paint,
+    in their paint order."""
 
     lines: tuple[CourseLine, ...] = ()
     rings: tuple[tuple[float, float, float], ...] = ()  # (centre x, centre y, radius) mm
     markers: tuple[tuple[str, PolygonArea], ...] = ()
     width_mm: float = 20.0
+    mat: Colour = Colour()
+    areas: tuple[Patch, ...] = ()
     _cells: dict[tuple[int, int], list[tuple[float, float, float, float]]] = field(
         default_factory=dict, repr=False, compare=False)
 
     def __post_init__(self) -> None:
-        grow = self.width_mm / 2
-        for line in self.lines:
-            for _, x0, y0, _, x1, y1 in line.segments():
-                box = (min(x0, x1) - grow, min(y0, y1) - grow, max(x0, x1) + grow, max(y0, y1) + grow)
-                cells = (box[2] - box[0]) * (box[3] - box[1]) / CELL_MM ** 2
-                if not all(map(math.isfinite, box)) or cells > MAX_CELLS:
-                    continue  # a piece no field holds (a map's hostile numbers): nothing to see
-                for key in _cells_of(*box):
-                    self._cells.setdefault(key, []).append((x0, y0, x1, y1))
+        _index(self._cells, self.lines, self.width_mm / 2)
 
     def gray(self, x: float, y: float) -> str | None:
         """The name of the gray marker under (x, y), or None."""
         return next((name for name, poly in self.markers if poly.contains(x, y)), None)
 
-    def color(self, x: float, y: float) -> str:
-        """"black", "gray" or "white": what the sensor reads over (x, y) of the field."""
+    def color(self, x: float, y: float, rgb: bool = False) -> str:
+        """What the sensor reads over (x, y) of the field: the top paint there, of the gray
+        markers, the areas over the lines, the lines and rings ("black"), the areas under the
+        lines and the mat. "black", "gray" or "white"; a paint's hue ("red", "yellow", "green",
+        "blue") only with ``rgb``, for a strategy that reads the colour sensor."""
         if self.gray(x, y) is not None:
             return "gray"
+        for patch in reversed(self.areas):
+            if patch.over_line and patch.contains(x, y):
+                return patch.colour.name(rgb)
         half = self.width_mm / 2
-        for x0, y0, x1, y1 in self._cells.get((int(x // CELL_MM), int(y // CELL_MM)), ()):
-            dx, dy = x1 - x0, y1 - y0
-            t = min(max(((x - x0) * dx + (y - y0) * dy) / ((dx * dx + dy * dy) or 1.0), 0.0), 1.0)
-            if math.hypot(x0 + t * dx - x, y0 + t * dy - y) <= half:
-                return "black"
+        if _near(self._cells, x, y, half):
+            return "black"
         for cx, cy, r in self.rings:
             if abs(math.hypot(x - cx, y - cy) - r) <= half:
                 return "black"
-        return "white"
+        for patch in reversed(self.areas):
+            if not patch.over_line and patch.contains(x, y):
+                return patch.colour.name(rgb)
+        return self.mat.name(rgb)
+
+
+def _index(cells: dict[tuple[int, int], list[tuple[float, float, float, float]]],
+           lines: tuple[CourseLine, ...], grow: float) -> None:
+    """Files each piece of ``lines`` under the CELL_MM cells its box, grown by ``grow``, covers."""
+    for line in lines:
+        for _, x0, y0, _, x1, y1 in line.segments():
+            box = (min(x0, x1) - grow, min(y0, y1) - grow, max(x0, x1) + grow, max(y0, y1) + grow)
+            n = (box[2] - box[0]) * (box[3] - box[1]) / CELL_MM ** 2
+            if not all(map(math.isfinite, box)) or n > MAX_CELLS:
+                continue  # a piece no field holds (a map's hostile numbers): nothing to see
+            for key in _cells_of(*box):
+                cells.setdefault(key, []).append((x0, y0, x1, y1))
+
+
+def _near(cells: dict[tuple[int, int], list[tuple[float, float, float, float]]], x: float, y: float,
+          half: float) -> bool:
+    """Whether (x, y) lies within ``half`` of one of the pieces filed under its cell."""
+    for x0, y0, x1, y1 in cells.get((int(x // CELL_MM), int(y // CELL_MM)), ()):
+        dx, dy = x1 - x0, y1 - y0
+        t = min(max(((x - x0) * dx + (y - y0) * dy) / ((dx * dx + dy * dy) or 1.0), 0.0), 1.0)
+        if math.hypot(x0 + t * dx - x, y0 + t * dy - y) <= half:
+            return True
+    return False
 
 
 def _cells_of(x0: float, y0: float, x1: float, y1: float) -> Iterator[tuple[int, int]]:
@@ -100,6 +168,7 @@ class World:
     start: tuple[float, float, float]  # the robot's start pose: x, y, heading
     mm_per_s_per_speed: float
     sensor_ahead_mm: float = 70.0
+    rgb: bool = False  # the strategy reads the colour sensor: it sees the paint's hues (Paint.color)
 
 
 @dataclass(frozen=True)
@@ -229,7 +298,7 @@ class Ray:
         return self.length if stays_at_end and distance_to_area(ex, ey, area) <= 30.0 else NEVER
 
     def first(self, world: World, want: str, within: float) -> float:
-        """The first distance at which the sensor reads ``want`` ("black", "white", "gray")."""
+        """The first distance at which the sensor reads ``want`` (a colour name: Paint.color)."""
         within = min(within, self.length, RAY_MM)
         n = int(within / SAMPLE_MM) + 1
         for k in range(n + 1):
@@ -252,8 +321,8 @@ class Ray:
 
 
 def _reads(world: World, pose: Pose, want: str) -> bool:
-    seen = world.paint.color(*pose.sensor(world.sensor_ahead_mm))
-    return seen != "black" if want == "white" else seen == want
+    seen = world.paint.color(*pose.sensor(world.sensor_ahead_mm), world.rgb)
+    return seen in ("white", "gray") if want == "white" else seen == want
 
 
 def direction(line: CourseLine, p: float) -> float:

@@ -148,8 +148,8 @@ class BuildAst:
     def light_decl(self, meta, *fields):
         return _c(A.Light, span=self._s(meta), fields=tuple(fields))
 
-    def light_field(self, meta, key, value):
-        return _c(A.LightField, span=self._s(meta), key=key, value=value)
+    def light_field(self, meta, key, value, to=None):
+        return _c(A.LightField, span=self._s(meta), key=key, value=value, to=to)
 
     def correction_decl(self, meta, name, *fields):
         return _c(A.Correction, span=self._s(meta), name=str(name), fields=tuple(fields))

@@ -170,7 +170,8 @@ def _ideal_runs(ctx: LintContext) -> list[Run]:
     if found is None or plan is None or m is None or m.paint is None or found[0] not in m.starts:
         return []
     side, line = found
-    world = World(line, m.paint, m.width_mm, m.height_mm, m.starts[side], _mm_per_s_per_speed(ctx))
+    world = World(line, m.paint, m.width_mm, m.height_mm, m.starts[side], _mm_per_s_per_speed(ctx),
+                  rgb=plan.light.rgb)
     return ideal_runs(plan, world)
 
 
@@ -1059,6 +1060,10 @@ TURN_LIMIT = 100.0  # the turn command range is -100..100 (controllers.py clamps
 WINDUP_ERROR = 0.10  # the steady error assumed: 10 % of the calibrated white..black contrast
 WINDUP_MARGIN = 0.5  # warn when the I term saturates within half of the block's bound
 THETADOT_DEFAULT = 7.5  # rad/s of wheel rotation at forward command 100 (balancer default)
+DIRECT_RAD_S_AT_100 = 18.3
+"""Wheel speed at forward command 100 on a robot that drives its motors directly: PWM 100 is
+about the motor's no-load speed, 175 rpm for the SPIKE Large Angular motor at 7.2 V (and about
+as much for the NXT motor); docs/sim.md, section 13."""
 DRIVE_TICK_MS = 4  # the drive task's period, runtime/conditions.py's DRIVE_PERIOD_MS: one I step each
 
 
@@ -1069,7 +1074,10 @@ def _mm_per_s_per_speed(ctx: LintContext) -> float:
     prof = plan.profiles.get(plan.default_profile) if plan is not None else None
     if prof is not None:
         radius = prof.wheel_radius_mm
-        thetadot = prof.k_thetadot if prof.k_thetadot is not None else THETADOT_DEFAULT
+        if prof.drive == "direct":
+            thetadot = DIRECT_RAD_S_AT_100
+        else:
+            thetadot = prof.k_thetadot if prof.k_thetadot is not None else THETADOT_DEFAULT
     return thetadot * radius / 100.0
 
 

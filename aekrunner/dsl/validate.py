@@ -39,12 +39,29 @@ PROFILE_KEYS: dict[str, tuple[int, str]] = {
     "a_r": (1, "none"),
     "gyro_offset": (1, "none"),
     "battery": (1, "none"),
+    "heading": (1, "preset"),
 }
 LENGTH_RANGES_MM = {"wheel_radius": (1.0, 1000.0), "half_tread": (1.0, 1000.0)}
 """What a robot's wheel and tread can be: a length near zero divides the odometry by nothing."""
-PRESETS = {"drive": ("balance", "direct"), "gains": ("nxt", "rcx")}
+PRESETS = {"drive": ("balance", "direct"), "gains": ("nxt", "rcx"), "heading": ("odometry", "imu")}
 """The words of `drive` and `gains`: the runtime's balancer.MIXERS and balancer.PRESETS
 (tests/test_kinds.py checks that they agree)."""
+HUE_KEYS = ("red", "yellow", "green", "blue")
+"""The `light` keys that take a hue range: the colours the colour sensor tells by hue."""
+HUE_EXAMPLE = {"red": "330 deg .. 20 deg", "yellow": "35 deg .. 75 deg",
+               "green": "80 deg .. 170 deg", "blue": "180 deg .. 260 deg"}
+LEAST_KEYS = ("saturation", "brightness")
+"""The `light` keys of a hue's least saturation and brightness, in percent."""
+
+
+def light_percent(values, v: A.Value, what: str) -> float | None:
+    """A percentage written `35 %` or `35`, in percent."""
+    got, dim = values.scalar_of(v, ("fraction", "none"), what)
+    if got is None:
+        return None
+    return round(got * 100.0, 9) if dim == "fraction" else got
+
+
 GAINS_FIT_MM = {"nxt": (29.6, 34.6), "rcx": (38.2, 45.7)}
 """The wheel radii, in mm, that each `gains` preset fits (lint rule L019): the runtime's
 balancer.PRESET_TYRES, derived from Yamamoto's design in runtime/lqr.py (tests/test_kinds.py
@@ -222,8 +239,10 @@ class Validator:
         """
         profiles = self.syms.profiles
         if base not in profiles:
-            self.rep.fail("E210", p.base_span, f"unknown profile `{base}`",
-                          help=did_you_mean(base, profiles))
+            from ..plan import BUILTIN_PROFILES  # here: `aek check` of most strategies needs no plan
+            if base not in BUILTIN_PROFILES:
+                self.rep.fail("E210", p.base_span, f"unknown profile `{base}`",
+                              help=did_you_mean(base, [*profiles, *BUILTIN_PROFILES]))
             return
         registered = profiles.get(p.name) is p  # else a duplicate, whose name is another's
         if registered and id(p) in self.chain_ends:
@@ -286,6 +305,15 @@ class Validator:
         levels: dict[str, float] = {}
         for f in light.fields:
             self._once(seen, f.key, f, f"`{f.key}`")
+            if f.key in HUE_KEYS or f.to is not None:
+                self._check_hue_field(f)
+                continue
+            if f.key in LEAST_KEYS:
+                least = light_percent(self.values, f.value, f"`{f.key}`")
+                if least is not None and not 0 <= least <= 100:
+                    self.rep.fail("E401", f.value, f"`{f.key}` must be from 0 % to 100 %, "
+                                  f"found {least:g} %")
+                continue
             v = self.values.scalar(f.value, "none", f"`{f.key}`")
             if v is None:
                 continue
@@ -303,6 +331,25 @@ class Validator:
                               "the sensor could not tell the line from the floor")
             elif "gray" in levels and not min(w, b) < levels["gray"] < max(w, b):
                 self.rep.fail("E401", seen["gray"].value, "gray must read between white and black")
+
+    def _check_hue_field(self, f: A.LightField) -> None:
+        """A colour's hue range, `red 330 deg .. 20 deg`: two angles from 0 to 360 degrees."""
+        if f.key not in HUE_KEYS:
+            assert f.to is not None
+            self.rep.fail("E402", f.to, f"`{f.key}` takes one value, not a range",
+                          help=f"write `{f.key}` with one value; a range `A .. B` is for the "
+                               f"colours {', '.join(HUE_KEYS)}")
+            return
+        if f.to is None:
+            self.rep.fail("E402", f, f"`{f.key}` takes a hue range, such as "
+                          f"`{f.key} {HUE_EXAMPLE[f.key]}`",
+                          help="give the least and the greatest hue of the colour, in degrees")
+            return
+        for end in (f.value, f.to):
+            hue = self.values.scalar(end, "angle", f"the hue of `{f.key}`")
+            if hue is not None and not 0 <= hue <= 360:
+                self.rep.fail("E401", end, f"a hue is from 0 deg to 360 deg, found {hue:g} deg",
+                              help="a range that passes red runs through 0: `330 deg .. 20 deg`")
 
     def check_correction(self, c: A.Correction) -> None:
         entry = self.table_entry(c) if c.from_map else None

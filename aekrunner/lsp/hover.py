@@ -289,11 +289,24 @@ def _block(analysis: Analysis, occ: Occurrence) -> str:
     return f"block {T.quote(name)}: not defined"
 
 
+def _builtin_profile(name: str) -> str | None:
+    """What a built-in profile holds, in the profile's own words."""
+    from ..plan import BUILTIN_PROFILES
+
+    p = BUILTIN_PROFILES.get(name)
+    if p is None:
+        return None
+    return (f"the built-in profile `{name}`: `wheel_radius {p.wheel_radius_mm:g} mm`, "
+            f"`half_tread {p.half_tread_mm:g} mm`, `drive {p.drive}`, `gains {p.gains}`, "
+            f"`heading {p.heading}` (docs/language.md, 4.4 profile)")
+
+
 def _profile(analysis: Analysis, occ: Occurrence) -> str:
     name = occ.key[1]
     found = _defined(analysis, occ)
     if found is None or not isinstance(found.node, A.Profile):
-        return f"profile `{name}`: not defined"
+        builtin = _builtin_profile(name)
+        return f"**profile** `{name}`: {builtin}" if builtin else f"profile `{name}`: not defined"
     assert analysis.strategy is not None
     profiles = {p.name: p for p in analysis.strategy.items if isinstance(p, A.Profile)}
     node: A.Profile | None = found.node
@@ -304,7 +317,10 @@ def _profile(analysis: Analysis, occ: Occurrence) -> str:
         if node is not found.node:
             out.append(f"which extends `{node.name}` ({where(node.span, analysis.path)}):")
         out.append(_code(_printed(node)))
-        node = profiles.get(node.base) if node.base is not None else None
+        base = node.base
+        node = profiles.get(base) if base is not None else None
+        if node is None and base is not None and (builtin := _builtin_profile(base)):
+            out.append(f"which extends {builtin}.")
     out.append(f"Defined at {where(found.node.span, analysis.path)}.")
     return "\n\n".join(out)
 

@@ -67,9 +67,11 @@ KEYWORDS: dict[str, Entry] = {
     "time": Entry(END_CONDITION, ("7.3 time",), (
         "`time DURATION`: this much time has passed. Must be greater than 0.")),
     "color": Entry(END_CONDITION, ("7.4 color",), (
-        "`color white|black|gray`: the light sensor classifies its reading as that colour. `for N` asks "
-        "for N samples in a row (a whole number of at least 1) against noise. Telling `gray` apart "
-        "needs `light { gray ... }`.")),
+        "`color white|black|gray|red|yellow|green|blue`: the light sensor classifies its reading as "
+        "that colour. `for N` asks for N samples in a row (a whole number of at least 1) against "
+        "noise. Telling `gray` apart needs `light { gray ... }`; red, yellow, green and blue need a "
+        "colour sensor and are told by their hue (see [light](#45-light)). With a branch on each, one "
+        "block decides by colour:")),
     "step": Entry(END_CONDITION, ("7.5 step",), (
         "`step`: a step was hit. It holds when the standard deviation of the gyro over a short window "
         "rises above a threshold. `above N` gives the threshold (a plain number greater than 0, in gyro "
@@ -317,6 +319,15 @@ KEYWORDS: dict[str, Entry] = {
         "| key | value | meaning |\n"
         "|---|---|---|\n"
         "| `gyro_offset` | plain number | the gyro reading at rest |")),
+    "heading": Entry(PROFILE_KEY, ("4.4 profile", "4.6 correction"), (
+        "| key | value | meaning |\n"
+        "|---|---|---|\n"
+        "| `heading` | `odometry` or `imu` | where the estimated heading's changes come from: the two "
+        "wheels' encoders (default), or the gyro's yaw rate integrated (a SPIKE hub's IMU). With `imu` "
+        "the distance still comes from the wheels |\n"
+        "\n"
+        "- `heading ANGLE`, `x LENGTH`, `y LENGTH` set a value. At least one of them is required "
+        "(E504).")),
     "battery": Entry(PROFILE_KEY, ("4.4 profile",), (
         "| key | value | meaning |\n"
         "|---|---|---|\n"

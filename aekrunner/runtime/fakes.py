@@ -8,7 +8,8 @@ drive it with `DirectDrive`, not `Balancer`.
 
 Sensors:
 - light: `light(x, y)` of the true position of a point `light_offset_mm` ahead of the axle;
-  default `BandFloor()`, a white floor (400) with optional black bands (800);
+  default `BandFloor()`, a white floor (400) with optional black bands (800); `color_rgb` gives
+  its grey level in all three channels, 1024 on its white and 0 on its black (no noise);
 - gyro: a fixed offset plus `gyro_script(time_ms)` if given;
 - sonar: a ray from a point `sonar_offset_mm` ahead of the axle along the heading, against
   axis-aligned wall segments, or any `sonar(x, y, heading_deg) -> mm` callable; `math.inf` beyond
@@ -137,6 +138,18 @@ class KinematicRobot:
         if self.rng is not None and self.light_noise:
             value += float(self.rng.normal(0.0, self.light_noise))
         return value
+
+    def color_rgb(self) -> tuple[float, float, float]:
+        """The light function's grey level as (r, g, b): scaled so that its white (400 unless it
+        has a `white`, as BandFloor does) reads 1024 and its black (`black`, else 800) 0."""
+        off = self.light_offset_mm
+        h = self._h
+        value = self.light(self.x_mm + off * math.cos(h), self.y_mm + off * math.sin(h))
+        white = float(getattr(self.light, "white", 400.0))
+        black = float(getattr(self.light, "black", 800.0))
+        v = 1024.0 * (black - value) / (black - white) if black != white else 1024.0
+        v = min(max(v, 0.0), 1024.0)
+        return v, v, v
 
     def gyro_raw(self) -> float:
         value = self.gyro_offset

@@ -25,6 +25,12 @@ class Robot(Protocol):
         """Raw light-sensor reading (NXT: rises with darkness, about 400 white .. 800 black)."""
         ...
 
+    def color_rgb(self) -> tuple[float, float, float]:
+        """The colour sensor's (red, green, blue) raw counts, 0 .. 1024 each (SPIKE: about 1024 on a
+        perfect white). Read only by a strategy that names colours; a sensor without colour
+        returns its grey level in all three."""
+        ...
+
     def gyro_raw(self) -> float:
         """Raw gyro reading; the resting value is the gyro offset (NXT: about 600)."""
         ...

@@ -19,7 +19,7 @@ from .balancer import MIXERS, PRESETS, Balancer, BalancerParams, DirectDrive, Dr
 from .conditions import CONDITIONS, DRIVE_PERIOD_MS, Condition, ConditionSet
 from .controllers import CONTROLLERS, Controller, Ramped, Stop
 from .hal import Robot
-from .light import LightCalibration
+from .light import HueClasses, LightCalibration
 from .odometry import Odometry
 from .partition import PartitionSearch
 from .scheduler import Scheduler, Task
@@ -136,11 +136,14 @@ class Interpreter:
         self.drive_stage = Drive()
         self.search = PartitionSearch()
         self.trace = Trace(truth_fields)
-        self.localization = LocalizationTask(self.odometry)
+        imu = prof.heading == "imu"
+        self.localization = LocalizationTask(self.odometry, imu=imu)
         self.drive = DriveTask(self._on_end, period_ms=DRIVE_PERIOD_MS)
+        hues = HueClasses([(h.name, h.lo_deg, h.hi_deg) for h in light.hues], light.saturation_pct,
+                          light.brightness_pct) if light.rgb else None
         tasks = [
             BalanceTask(mixer, self.drive_stage),
-            LightTask(self.calibration, max(1, light.smoothing)),
+            LightTask(self.calibration, max(1, light.smoothing), hues=hues),
             self.localization,
             PartitionTask(self.search),
             self.drive,

@@ -8,15 +8,22 @@ Normalised light is 0.0 on calibrated white and 1.0 on calibrated black, whichev
 runs: the NXT light sensor rises with darkness (~400 white, ~600 gray, ~800 black), the EV3 colour
 sensor in reflect mode falls (~55 white .. ~0 black). It is not clamped; beyond-black reads > 1.
 Classification thresholds lie midway between neighbouring calibrated levels.
+
+A strategy that names a colour (red, yellow, green, blue) also reads the colour sensor's RGB:
+`HueClasses` turns it into hue, saturation and brightness and picks the first hue range that
+holds; a reading too grey or too dark for any falls back to the reflection's white, gray or black.
 """
 
 from __future__ import annotations
 
+from ..plan import COLOR_NAMES
+
 WHITE = 0
 GRAY = 1
 BLACK = 2
-COLOR_NAMES: tuple[str, ...] = ("white", "gray", "black")
 COLOR_CODES: dict[str, int] = {name: code for code, name in enumerate(COLOR_NAMES)}
+RGB_FULL = 1024.0
+"""The colour sensor's raw count on a perfect white, each channel."""
 
 
 def sum_in_order(values: list[float]) -> float:
@@ -126,3 +133,59 @@ class LightCalibration:
 
 
 NXT_NOMINAL = LightCalibration(white=400.0, black=800.0, gray=600.0)
+
+
+def hsv(r: float, g: float, b: float) -> tuple[float, float, float]:
+    """(hue in degrees 0 <= h < 360, saturation %, brightness %) of raw RGB counts. Written out
+    operation by operation, as the C runtime's `aek_hsv` is, so both round alike."""
+    mx = r if r >= g else g
+    if b > mx:
+        mx = b
+    mn = r if r <= g else g
+    if b < mn:
+        mn = b
+    if mx <= 0.0:
+        return 0.0, 0.0, 0.0
+    span = mx - mn
+    value = mx * 100.0 / RGB_FULL
+    sat = span * 100.0 / mx
+    if span <= 0.0:
+        return 0.0, sat, value
+    if mx == r:
+        hue = 60.0 * (g - b) / span
+        if hue < 0.0:
+            hue += 360.0
+    elif mx == g:
+        hue = 60.0 * (b - r) / span + 120.0
+    else:
+        hue = 60.0 * (r - g) / span + 240.0
+    return hue, sat, value
+
+
+class HueClasses:
+    """The colour classes of the `light` block's hue ranges, with their colour codes."""
+
+    __slots__ = ("brightness", "codes", "his", "los", "saturation")
+
+    def __init__(self, ranges: list[tuple[str, float, float]], saturation_pct: float,
+                 brightness_pct: float) -> None:
+        self.codes = [COLOR_CODES[name] for name, _, _ in ranges]
+        self.los = [lo for _, lo, _ in ranges]
+        self.his = [hi for _, _, hi in ranges]
+        self.saturation = saturation_pct
+        self.brightness = brightness_pct
+
+    def classify(self, hue: float, sat: float, value: float) -> int:
+        """The code of the first hue range holding `hue`, or -1 when none does or the colour is
+        too grey (`saturation`) or too dark (`brightness`)."""
+        if sat < self.saturation or value < self.brightness:
+            return -1
+        for k in range(len(self.codes)):
+            lo = self.los[k]
+            hi = self.his[k]
+            if lo <= hi:
+                if lo <= hue <= hi:
+                    return self.codes[k]
+            elif hue >= lo or hue <= hi:
+                return self.codes[k]
+        return -1

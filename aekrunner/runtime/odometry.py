@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 _TWO_PI_OVER_360 = 2.0 * math.pi / 360.0
+_RAD_PER_DEG = math.pi / 180.0
 
 
 class Odometry:
@@ -23,6 +24,7 @@ class Odometry:
         "_e0_left",
         "_e0_right",
         "_k",
+        "_yaw0",
         "d_mm",
         "distance",
         "max_x",
@@ -44,6 +46,7 @@ class Odometry:
         self._k = _TWO_PI_OVER_360 * wheel_radius_mm  # mm per encoder degree
         self._e0_left = 0.0
         self._e0_right = 0.0
+        self._yaw0 = 0.0
         self.distance = 0.0
         self.x = x
         self.y = y
@@ -60,6 +63,10 @@ class Odometry:
         self._e0_left = enc_left
         self._e0_right = enc_right
 
+    def reset_yaw(self, yaw_deg: float) -> None:
+        """Take this IMU yaw as the one the next `update_yaw` turns from."""
+        self._yaw0 = yaw_deg * _RAD_PER_DEG
+
     def update(self, enc_left: float, enc_right: float) -> None:
         """One localization step from the current cumulative encoder degrees."""
         theta_l = enc_left - self._e0_left
@@ -68,8 +75,22 @@ class Odometry:
         self._e0_right = enc_right
         t_l = theta_l * self._k
         t_r = theta_r * self._k
-        d = (t_l + t_r) / 2.0
-        omega = (t_r - t_l) / (2.0 * self.d_mm)
+        self._move((t_l + t_r) / 2.0, (t_r - t_l) / (2.0 * self.d_mm))
+
+    def update_yaw(self, enc_left: float, enc_right: float, yaw_deg: float) -> None:
+        """One step with the heading's change from the IMU's yaw (degrees, cumulative) and the
+        distance from the encoders: a tyre that slips or a tread that is off no longer bends the
+        path, but the gyro's drift does."""
+        theta_l = enc_left - self._e0_left
+        theta_r = enc_right - self._e0_right
+        self._e0_left = enc_left
+        self._e0_right = enc_right
+        yaw = yaw_deg * _RAD_PER_DEG
+        omega = yaw - self._yaw0
+        self._yaw0 = yaw
+        self._move((theta_l * self._k + theta_r * self._k) / 2.0, omega)
+
+    def _move(self, d: float, omega: float) -> None:
         mid = self.omega_rad + omega / 2.0
         x = self.x + d * math.cos(mid)
         y = self.y + d * math.sin(mid)

@@ -6,7 +6,10 @@ the declarations against what the tasks really touch.
 
 Units: mm, degrees, ms; commands -100..100. `pitch` is the body's lean in degrees from its recent
 mean attitude, from the gyro (see `BalanceTask`). `heading` is the estimated heading in degrees,
-counter-clockwise positive, kept continuous (unwrapped: two full left turns read 720).
+counter-clockwise positive, kept continuous (unwrapped: two full left turns read 720). `yaw` is
+the gyro's rate integrated, in degrees, on a robot whose profile takes its heading from the IMU;
+`hue` (degrees), `saturation` and `brightness` (%) are the colour sensor's, when a strategy
+reads it.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ FIELDS: tuple[str, ...] = (
     "gyro",
     "gyro_offset",
     "pitch",
+    "yaw",
     "enc_left",
     "enc_right",
     "battery_mv",
@@ -43,6 +47,9 @@ FIELDS: tuple[str, ...] = (
     "light_smooth",
     "light_norm",
     "color",
+    "hue",
+    "saturation",
+    "brightness",
     # sonar and partition search
     "sonar_mm",
     "scan_active",
@@ -66,6 +73,7 @@ class SharedState:
         self.gyro: float = gyro_offset
         self.gyro_offset: float = gyro_offset
         self.pitch: float = 0.0
+        self.yaw: float = 0.0
         self.enc_left: float = 0.0
         self.enc_right: float = 0.0
         self.battery_mv: float = 0.0
@@ -83,6 +91,9 @@ class SharedState:
         self.light_smooth: float = 0.0
         self.light_norm: float = 0.0
         self.color: int = 0
+        self.hue: float = 0.0
+        self.saturation: float = 0.0
+        self.brightness: float = 0.0
         self.sonar_mm: float = math.inf
         self.scan_active: bool = False
         self.scan_seq: int = 0

@@ -23,7 +23,7 @@ from .balancer import Balancer, DirectDrive, Drive
 from .conditions import CONDITIONS, ConditionSet
 from .controllers import CONTROLLERS, Controller, Stop
 from .correction import CorrectionSet
-from .light import NXT_NOMINAL, LightCalibration, MovingAverage
+from .light import NXT_NOMINAL, HueClasses, LightCalibration, MovingAverage, hsv
 from .odometry import Odometry
 from .partition import PartitionSearch
 from .scheduler import Task
@@ -37,8 +37,9 @@ class BalanceTask(Task):
     PWM offset and saturation, and commands the motors."""
 
     name = "balance"
-    reads = ("forward", "turn", "pwm_offset", "gyro_offset", "pitch")
-    writes = ("gyro", "enc_left", "enc_right", "battery_mv", "pwm_left", "pwm_right", "pitch")
+    reads = ("forward", "turn", "pwm_offset", "gyro_offset", "pitch", "yaw")
+    writes = ("gyro", "enc_left", "enc_right", "battery_mv", "pwm_left", "pwm_right", "pitch",
+              "yaw")
 
     def __init__(self, mixer: Balancer | DirectDrive | None = None, drive: Drive | None = None,
                  *, period_ms: int = 4, priority: int = 40) -> None:
@@ -75,23 +76,29 @@ class BalanceTask(Task):
         # the lean from the body's recent mean attitude: the gyro integrated with a leak, so that
         # an error e (deg/s) of the gyro offset biases it by no more than e * PITCH_LEAK_S
         s.pitch = s.pitch * self._pitch_keep + (gyro - s.gyro_offset) * self._dt_s
+        # the gyro integrated without a leak: on a robot whose gyro senses yaw (the hub's IMU)
+        # this is its heading, for a profile that takes the heading from it
+        s.yaw = s.yaw + (gyro - s.gyro_offset) * self._dt_s
 
     def stop(self) -> None:
         self.robot.set_pwm(0, 0)
 
 
 class LightTask(Task):
-    """Samples the light sensor, smooths it against flicker, normalises and classifies it."""
+    """Samples the light sensor, smooths it against flicker, normalises and classifies it; with
+    hue classes, also reads the colour sensor's RGB and classifies it by hue first."""
 
     name = "light"
     reads = ()
-    writes = ("light_raw", "light_smooth", "light_norm", "color")
+    writes = ("light_raw", "light_smooth", "light_norm", "color", "hue", "saturation",
+              "brightness")
 
     def __init__(self, calibration: LightCalibration = NXT_NOMINAL, window: int = 5, *,
-                 period_ms: int = 4, priority: int = 30) -> None:
+                 period_ms: int = 4, priority: int = 30, hues: HueClasses | None = None) -> None:
         super().__init__(period_ms, priority)
         self.calibration = calibration
         self.filter = MovingAverage(window)
+        self.hues = hues
 
     def start(self) -> None:
         self.filter.reset()
@@ -103,29 +110,48 @@ class LightTask(Task):
         s.light_raw = raw
         s.light_smooth = smooth
         s.light_norm, s.color = self.calibration.normalise_classify(smooth)
+        hues = self.hues
+        if hues is not None:
+            r, g, b = self.robot.color_rgb()
+            h, sat, v = hsv(r, g, b)
+            s.hue = h
+            s.saturation = sat
+            s.brightness = v
+            code = hues.classify(h, sat, v)
+            if code >= 0:
+                s.color = code
+        else:
+            s.hue = 0.0
+            s.saturation = 0.0
+            s.brightness = 0.0
 
 
 class LocalizationTask(Task):
     """Odometry from the encoders, then the armed coordinate corrections; publishes the pose."""
 
     name = "localization"
-    reads = ("time_ms",)
+    reads = ("time_ms", "yaw")
     writes = ("x", "y", "heading", "distance", "min_x", "max_x", "min_y", "max_y")
 
     def __init__(self, odometry: Odometry, corrections: CorrectionSet | None = None, *,
-                 period_ms: int = 10, priority: int = 20) -> None:
+                 period_ms: int = 10, priority: int = 20, imu: bool = False) -> None:
         super().__init__(period_ms, priority)
         self.odometry = odometry
         self.corrections = corrections if corrections is not None else CorrectionSet()
+        self.imu = imu  # the heading's changes from the IMU's `yaw`, not the wheels
 
     def start(self) -> None:
         self.odometry.reset_encoders(*self.robot.encoders())
+        self.odometry.reset_yaw(self.state.yaw)
         self._publish()
 
     def update(self) -> None:
         odo = self.odometry
         enc_l, enc_r = self.robot.encoders()
-        odo.update(enc_l, enc_r)
+        if self.imu:
+            odo.update_yaw(enc_l, enc_r, self.state.yaw)
+        else:
+            odo.update(enc_l, enc_r)
         if self.corrections.armed:
             self.corrections.check(odo, self.state.time_ms)
         self._publish()

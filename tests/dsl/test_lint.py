@@ -1826,3 +1826,18 @@ def test_l012_a_correction_fires_where_the_trace_first_enters_its_area():
     assert message == ("correction `N` fires where block `b` first enters its area, at (900, 500) "
                        "on the `out` line, where the line runs at 0°, not its 90°")
     assert _messages("L012", LIGHT + body % "950 mm, 600 mm) .. (1050 mm, 1000 mm", ELL) == []
+
+
+# a straight of 1000 mm with a 10 s guard: at an NXT balancer's speed (7.5 rad/s at command 100)
+# speed 30 on 28.5 mm wheels covers at most 80 mm/s, so the guard must fire first; driven directly
+# (about 18 rad/s at command 100) it covers 78..195 mm/s, and the guard need not fire
+DIRECT = (LIGHT + '%s\nsection main {\n  block "n" straight { speed 30 until { distance 1000 mm\n'
+          '    time 10 s -> abort } }\n  block "s" stop { until time 1 s -> finish }\n}')
+
+
+def test_the_ideal_run_drives_a_direct_drive_robot_at_its_motors_speed():
+    balancing = DIRECT % "profile r { wheel_radius 28.5 mm }"
+    assert ("L041", 7, 5) in findings(balancing)
+    for direct in ("profile r { wheel_radius 28.5 mm drive direct }",
+                   "profile r extends spike_rehacks { }"):
+        assert not [f for f in findings(DIRECT % direct) if f[0] == "L041"], direct

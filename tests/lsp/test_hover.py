@@ -140,6 +140,14 @@ def test_a_profile_gives_its_fields():
     assert "which extends `sim`" in h.markdown and "k_i          -0.44721" in h.markdown
 
 
+def test_a_builtin_profile_gives_its_figures():
+    h = hover_at("spike_sample.aek", r"extends (spike_rehacks)")
+    assert "the built-in profile `spike_rehacks`: `wheel_radius 28.5 mm`, `half_tread 56 mm`, " \
+           "`drive direct`" in h.markdown and "`heading imu`" in h.markdown
+    h = hover_at("spike_sample.aek", r"profile (robot) extends")
+    assert "**profile** `robot`" in h.markdown and "which extends the built-in profile" in h.markdown
+
+
 def test_a_map_place_gives_its_coordinates():
     h = hover_at("in_2010.aek", r'map\."(scan) point"')
     assert '**map."scan point"**: a point of the map `etrobo2010`, IN course' in h.markdown

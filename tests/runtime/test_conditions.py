@@ -87,8 +87,9 @@ def test_color_held_for_consecutive_samples():
     g = ColorCondition(GRAY)
     g.start(s)
     assert feed(g, s, [{"color": WHITE}, {"color": GRAY}]) == [False, True]
+    assert ColorCondition("blue").color == 6  # a hue's colour, from the colour sensor
     with pytest.raises(ValueError):
-        ColorCondition("blue")
+        ColorCondition("purple")
 
 
 def test_step_standard_deviation_over_window():

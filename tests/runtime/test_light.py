@@ -14,8 +14,10 @@ from aekrunner.runtime.light import (
     GRAY,
     NXT_NOMINAL,
     WHITE,
+    HueClasses,
     LightCalibration,
     MovingAverage,
+    hsv,
     sum_in_order,
 )
 
@@ -90,7 +92,8 @@ def test_classify_ev3_with_gray():
 
 def test_nominal_and_codes():
     assert (NXT_NOMINAL.white, NXT_NOMINAL.gray, NXT_NOMINAL.black) == (400.0, 600.0, 800.0)
-    assert COLOR_CODES == {"white": WHITE, "gray": GRAY, "black": BLACK}
+    assert COLOR_CODES == {"white": WHITE, "gray": GRAY, "black": BLACK, "red": 3, "yellow": 4,
+                           "green": 5, "blue": 6}
 
 
 def test_calibration_errors():
@@ -114,3 +117,42 @@ def test_sum_in_order_does_not_compensate_and_the_mean_keeps_it():
     for v in lap:
         mean = avg.add(v)
     assert mean == 0.0  # the lap's sum, recomputed in order: the 1.0 is rounded away
+
+
+@pytest.mark.parametrize("rgb, hue", [((1000, 0, 0), 0.0), ((1000, 1000, 0), 60.0),
+                                      ((0, 1000, 0), 120.0), ((0, 1000, 1000), 180.0),
+                                      ((0, 0, 1000), 240.0), ((1000, 0, 1000), 300.0),
+                                      ((1000, 0, 500), 330.0)])
+def test_hsv_of_the_primaries_and_between(rgb, hue):
+    h, s, v = hsv(*rgb)
+    assert h == pytest.approx(hue)
+    assert s == 100.0
+    assert v == pytest.approx(1000 * 100 / 1024)
+
+
+def test_hsv_of_greys_and_black():
+    assert hsv(0, 0, 0) == (0.0, 0.0, 0.0)
+    assert hsv(512, 512, 512) == (0.0, 0.0, 50.0)
+
+
+@given(st.tuples(*[st.integers(0, 1024)] * 3))
+def test_hsv_agrees_with_colorsys(rgb):
+    import colorsys
+    h, s, v = hsv(*map(float, rgb))
+    H, S, V = colorsys.rgb_to_hsv(*(c / 1024 for c in rgb))
+    assert 0.0 <= h < 360.0
+    assert h == pytest.approx((H * 360.0) % 360.0, abs=1e-9) or abs(h - H * 360.0) == pytest.approx(360.0)
+    assert s == pytest.approx(S * 100.0)
+    assert v == pytest.approx(V * 100.0)
+
+
+def test_hue_classes_pick_the_first_range_that_holds_and_wrap_through_red():
+    classes = HueClasses([("red", 330.0, 20.0), ("yellow", 35.0, 75.0), ("blue", 180.0, 260.0)],
+                         35.0, 10.0)
+    assert classes.classify(350.0, 80.0, 50.0) == COLOR_CODES["red"]
+    assert classes.classify(10.0, 80.0, 50.0) == COLOR_CODES["red"]
+    assert classes.classify(50.0, 80.0, 50.0) == COLOR_CODES["yellow"]
+    assert classes.classify(220.0, 80.0, 50.0) == COLOR_CODES["blue"]
+    assert classes.classify(120.0, 80.0, 50.0) == -1  # no range holds it
+    assert classes.classify(220.0, 20.0, 50.0) == -1  # too grey
+    assert classes.classify(220.0, 80.0, 5.0) == -1   # too dark
