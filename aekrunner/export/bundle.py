@@ -1,7 +1,7 @@
 """What `aek export --target c` writes: a folder that builds on its own, and how it is written.
 
 Why a module of its own: the folder's contents (the plan's tables, the sizes fitted to the plan,
-a copy of the runtime, the build files, the nxtOSEK glue) are one product that a team copies to
+a copy of the runtime, the build files, the nxtOSEK and SPIKE-RT glue) are one product that a team copies to
 its robot project, and `aek export` must never leave half of it, nor overwrite a folder it did
 not write. So the files are made in memory, written into a staging folder beside the target,
 and swapped in; a folder is replaced only when it holds the marker file of an earlier export.
@@ -31,6 +31,9 @@ MARKER = ".aek-export"
 """The file that marks a folder written by `aek export` (the only kind it replaces)."""
 CONFIG = "aek_config.h"
 TARGETS = ("c",)
+PLATFORMS = ("nxtosek", "spike")
+"""The platform applications every export carries, each a folder of aekrunner/export/c copied as
+it is: the NXT under nxtOSEK, and the SPIKE Prime hub under SPIKE-RT."""
 
 ROBOT_EVENTS = 32
 """Events the robot build keeps between drains (the host's 256 serve the simulator's trace)."""
@@ -93,7 +96,8 @@ def makefile() -> str:
     objs = " ".join(f"runtime/{n[:-2]}.o" for n in RUNTIME_SOURCES)
     return f"""\
 # The strategy's program for a host with a C99 compiler: the portable runtime and the plan's
-# tables as one static library, libaek.a (the robot build is nxtosek/Makefile). `make check`
+# tables as one static library, libaek.a (the robot builds are nxtosek/Makefile and
+# spike/Makefile.inc). `make check`
 # builds it as the tests do: C99, every warning an error.
 CC ?= cc
 AR ?= ar
@@ -129,6 +133,7 @@ Edit the strategy and export again; do not edit these files.
 - `runtime/`: the portable C runtime (C99, no heap, no I/O); `aek_runtime.h` is its interface.
 - `Makefile`: `make` builds `libaek.a` with the host's compiler.
 - `nxtosek/`: the application for the NXT under nxtOSEK (see its `README.md`).
+- `spike/`: the application for the SPIKE Prime hub under SPIKE-RT (see its `README.md`).
 
 The same tables, built with `real` as double, are what `aek run --runtime c` runs in the
 simulator.
@@ -145,11 +150,12 @@ def bundle(plan: P.Plan, profile: str | None = None, *, origin: str = "") -> dic
     for path in sorted(RUNTIME_DIR.iterdir()):
         if path.suffix in (".c", ".h"):
             files[f"runtime/{path.name}"] = path.read_text(encoding="utf-8")
-    glue = PACKAGE_C / "nxtosek"
-    if glue.is_dir():
-        for path in sorted(glue.iterdir()):
-            if path.is_file():
-                files[f"nxtosek/{path.name}"] = path.read_text(encoding="utf-8")
+    for platform in PLATFORMS:
+        glue = PACKAGE_C / platform
+        if glue.is_dir():
+            for path in sorted(glue.iterdir()):
+                if path.is_file():
+                    files[f"{platform}/{path.name}"] = path.read_text(encoding="utf-8")
     files[MARKER] = json.dumps({"aekrunner": __version__, "strategy": plan.name, "profile": prof,
                                 "origin": origin}, ensure_ascii=False) + "\n"
     return files

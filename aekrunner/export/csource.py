@@ -32,6 +32,7 @@ from .tables import (
     EXPR_OBS,
     EXPR_OR,
     FINISH,
+    HEADINGS,
     METHOD_KINDS,
     NEXT,
     SIDES,
@@ -63,6 +64,8 @@ SYMBOLS: dict[tuple[type, str], dict[int, str]] = {
     (S.CBranch, "reason"): {-1: "AEK_NO_REASON"},
     (S.CArea, "shape"): {0: "AEK_AREA_RECT", 1: "AEK_AREA_CIRCLE", 2: "AEK_AREA_POLYGON"},
     (S.CPlan, "drive"): {0: "AEK_DRIVE_BALANCE", 1: "AEK_DRIVE_DIRECT"},
+    (S.CPlan, "heading"): _named("AEK_HEADING_", HEADINGS),
+    (S.CHue, "color"): _named("AEK_LIGHT_", COLOR_CODES),
     (S.CTraceMethod, "edge"): _named("AEK_EDGE_", SIDES),
     (S.CScanMethod, "direction"): _named("AEK_DIRECTION_", SIDES),
     (S.CRamp, "by"): {0: "AEK_RAMP_BY_DISTANCE", 1: "AEK_RAMP_BY_TIME"},
@@ -78,6 +81,7 @@ def _counts() -> dict[tuple[type, str], Callable[[Any], int]]:
     """How many elements each pointer member points to, read from the struct that holds it."""
     return {
         (S.CPlan, "items"): lambda s: s.n_items,
+        (S.CPlan, "hues"): lambda s: s.n_hues,
         (S.CPlan, "corrections"): lambda s: s.n_corrections,
         (S.CPlan, "section_names"): lambda s: s.n_sections,
         (S.CPlan, "item_names"): lambda s: s.n_item_names,

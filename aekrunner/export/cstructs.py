@@ -32,10 +32,11 @@ STEP_WINDOW_MAX = 1250
 
 class CState(ctypes.Structure):
     _fields_ = [("time_ms", c_int32), *[(n, real) for n in (
-        "forward", "turn", "pwm_offset", "gyro", "gyro_offset", "pitch", "enc_left", "enc_right",
-        "battery_mv")], ("pwm_left", c_int), ("pwm_right", c_int), *[(n, real) for n in (
+        "forward", "turn", "pwm_offset", "gyro", "gyro_offset", "pitch", "yaw", "enc_left",
+        "enc_right", "battery_mv")], ("pwm_left", c_int), ("pwm_right", c_int), *[(n, real) for n in (
             "x", "y", "heading", "distance", "min_x", "max_x", "min_y", "max_y", "light_raw",
-            "light_smooth", "light_norm")], ("color", c_int), ("sonar_mm", real),
+            "light_smooth", "light_norm")], ("color", c_int),
+        *[(n, real) for n in ("hue", "saturation", "brightness")], ("sonar_mm", real),
         ("scan_active", c_int), ("scan_seq", c_int32), ("scan_start_heading", real),
         ("scan_hits", c_int32)]
 
@@ -65,8 +66,8 @@ class CDrive(ctypes.Structure):
 
 class COdometry(ctypes.Structure):
     _fields_ = [(name, real) for name in (
-        "wheel_radius_mm", "d_mm", "k", "e0_left", "e0_right", "distance", "x", "y", "omega_rad",
-        "min_x", "max_x", "min_y", "max_y")]
+        "wheel_radius_mm", "d_mm", "k", "e0_left", "e0_right", "yaw0", "distance", "x", "y",
+        "omega_rad", "min_x", "max_x", "min_y", "max_y")]
 
 
 # ---- aek_light.h ----------------------------------------------------------------------------------
@@ -79,6 +80,14 @@ class CMovingAverage(ctypes.Structure):
 class CCalibration(ctypes.Structure):
     _fields_ = [("white", real), ("black", real), ("gray", real), ("has_gray", c_int),
                 ("scale", real), ("t_low", real), ("t_high", real)]
+
+
+class CHue(ctypes.Structure):
+    _fields_ = [("color", c_int), ("lo_deg", real), ("hi_deg", real)]
+
+
+class CHueClasses(ctypes.Structure):
+    _fields_ = [("hues", POINTER(CHue)), ("n", c_int), ("saturation", real), ("brightness", real)]
 
 
 # ---- aek_geometry.h -------------------------------------------------------------------------------
@@ -301,8 +310,10 @@ class CItem(ctypes.Structure):
 
 class CPlan(ctypes.Structure):
     _fields_ = [("drive", c_int), ("balancer", CBalancerParams), ("wheel_radius_mm", real),
-                ("half_tread_mm", real), ("gyro_offset", real), ("white", real), ("black", real),
-                ("has_gray", c_int), ("gray", real), ("smoothing", c_int), ("items", POINTER(CItem)),
+                ("half_tread_mm", real), ("gyro_offset", real), ("heading", c_int), ("white", real),
+                ("black", real), ("has_gray", c_int), ("gray", real), ("smoothing", c_int),
+                ("hues", POINTER(CHue)), ("n_hues", c_int), ("saturation_pct", real),
+                ("brightness_pct", real), ("rgb", c_int), ("items", POINTER(CItem)),
                 ("n_items", c_int), ("corrections", POINTER(CCorrection)), ("n_corrections", c_int),
                 ("start", CBranch), ("section_names", STRS), ("n_sections", c_int),
                 ("item_names", STRS), ("n_item_names", c_int), ("reasons", STRS), ("n_reasons", c_int),
@@ -316,13 +327,14 @@ READ = CFUNCTYPE(real, c_void_p)
 TIME = CFUNCTYPE(c_int32, c_void_p)
 SET_PWM = CFUNCTYPE(None, c_void_p, c_int, c_int)
 ADVANCE = CFUNCTYPE(None, c_void_p, c_int32)
+COLOR_RGB = CFUNCTYPE(None, c_void_p, POINTER(real), POINTER(real), POINTER(real))
 HOST_RUN = CFUNCTYPE(None, c_void_p, c_void_p)
 
 
 class CHal(ctypes.Structure):
     _fields_ = [("ctx", c_void_p), ("encoders", ENCODERS), ("light_raw", READ), ("gyro_raw", READ),
                 ("sonar_mm", READ), ("battery_mv", READ), ("time_ms", TIME), ("set_pwm", SET_PWM),
-                ("advance", ADVANCE)]
+                ("advance", ADVANCE), ("color_rgb", COLOR_RGB)]
 
 
 class CEvent(ctypes.Structure):
@@ -343,7 +355,7 @@ MIRRORS: dict[str, type[ctypes.Structure | ctypes.Union]] = {
     "aek_state": CState,
     "aek_balancer_params": CBalancerParams, "aek_balancer": CBalancer, "aek_direct_drive": CDirectDrive,
     "aek_drive": CDrive, "aek_odometry": COdometry, "aek_moving_average": CMovingAverage,
-    "aek_light_calibration": CCalibration,
+    "aek_light_calibration": CCalibration, "aek_hue": CHue, "aek_hue_classes": CHueClasses,
     "aek_region": CRegion, "aek_pose": CPose, "aek_adjust": CAdjust, "aek_correction": CCorrection,
     "aek_correction_event": CCorrectionEvent, "aek_correction_set": CCorrectionSet,
     "aek_partition_hit": CHit, "aek_window": CWindow, "aek_partition_search": CSearch,

@@ -35,6 +35,7 @@ from .csource import HEADER, PLAN_SYMBOL, SOURCE, plan_source
 from .cstructs import (
     ADVANCE,
     CLOCK,
+    COLOR_RGB,
     ENCODERS,
     HOST_RUN,
     READ,
@@ -61,7 +62,8 @@ REASON_FINISH, REASON_ABORT, REASON_HOPS, REASON_RESTARTS, REASON_TIMED_OUT, REA
     range(-1, -7, -1)
 C_ERRORS = {-7: "the C runtime's drive refused a command", -8: "the C runtime's odometry failed",
             -9: "the C runtime's controller failed", -10: "the C runtime refused an end condition",
-            -11: "the C runtime refused the plan's tables"}
+            -11: "the C runtime refused the plan's tables",
+            -12: "the robot lacks a HAL call the plan reads (color_rgb)"}
 CHUNK_MS = 1000  # Interpreter.run's chunk
 TASK_NAMES = (BalanceTask.name, LightTask.name, LocalizationTask.name, PartitionTask.name,
               DriveTask.name, TraceTask.name, SupervisorTask.name)  # by the C's task id
@@ -194,6 +196,9 @@ class CInterpreter:
             self._drain()
             robot.advance(dt)
 
+        def color_rgb(_ctx: Any, red: Any, green: Any, blue: Any) -> None:
+            red[0], green[0], blue[0] = robot.color_rgb()
+
         callbacks = [
             ENCODERS(self._guard(encoders)),
             READ(self._guard(lambda _c: robot.light_raw(), 0.0)),
@@ -203,6 +208,10 @@ class CInterpreter:
             TIME(self._guard(lambda _c: int(robot.time_ms()), 0)),
             SET_PWM(self._guard(lambda _c, left, right: robot.set_pwm(left, right))),
             ADVANCE(self._guard(advance)),
+            # only for a plan that reads the colour sensor: the simulator's color_rgb draws its
+            # noise from the run's random numbers, so a call the Python runtime does not make
+            # would change the run (without it, the C calls nothing: a NULL pointer)
+            COLOR_RGB(self._guard(color_rgb)) if self.plan.light.rgb else COLOR_RGB(),
         ]
         self._callbacks += callbacks
         return CHal(None, *callbacks)

@@ -32,6 +32,7 @@ from .cstructs import (
     CEnd,
     CExit,
     CExprNode,
+    CHue,
     CItem,
     CMethod,
     CNavigateMethod,
@@ -47,6 +48,7 @@ from .cstructs import (
 )
 
 METHOD_KINDS = {"trace": 0, "navigate": 1, "turn": 2, "straight": 3, "stop": 4, "scan": 5}
+HEADINGS = {"odometry": 0, "imu": 1}  # AEK_HEADING_*
 END_KINDS = {"area": 0, "distance": 1, "time": 2, "color": 3, "step": 4, "turned": 5, "sonar": 6,
              "pitch": 7}
 SIDES = {"left": 0, "right": 1}
@@ -75,15 +77,20 @@ class Tables:
             corrs[n] = self.correction(n, c)
         bp = balancer_params(prof)
         light = plan.light
+        hues = [CHue(COLOR_CODES[h.name], h.lo_deg, h.hi_deg) for h in light.hues]
         self.c = CPlan(
             drive=0 if prof.drive == "balance" else 1,
             balancer=CBalancerParams(bp.a_d, bp.a_r, (real * 4)(*bp.k_f), bp.k_i, bp.k_phidot,
                                      bp.k_thetadot, bp.battery_gain, bp.battery_offset, bp.exec_period_s),
             wheel_radius_mm=prof.wheel_radius_mm, half_tread_mm=prof.half_tread_mm,
             gyro_offset=prof.gyro_offset if prof.gyro_offset is not None else 600.0,
+            heading=HEADINGS[prof.heading],  # the Interpreter's imu: heading == "imu"
             white=light.white, black=light.black, has_gray=light.gray is not None,
             gray=light.gray if light.gray is not None else 0.0, smoothing=light.smoothing,
-            items=items, n_items=len(plan.items), corrections=corrs, n_corrections=len(plan.corrections),
+            hues=self.array(CHue, hues) if hues else None, n_hues=len(hues),
+            saturation_pct=light.saturation_pct, brightness_pct=light.brightness_pct,
+            rgb=light.rgb, items=items, n_items=len(plan.items), corrections=corrs,
+            n_corrections=len(plan.corrections),
             start=self.branch(plan.start))
         self.keep += [items, corrs]
         for field, names in (("section_names", self.sections), ("item_names", self.names),

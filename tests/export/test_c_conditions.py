@@ -741,8 +741,8 @@ def test_what_python_refuses_c_refuses(lib):
     assert code(CEnd(kind=0, area=CArea(shape=POLYGON, n=3))) == E_AREA  # no corners given
     # colours: an unknown name raises; so does samples < 1
     with pytest.raises(ValueError):
-        ColorCondition.from_plan(end(P.ColorEnd, color="red", samples=1))
-    assert code(CPlanEnd(end(P.ColorEnd, color="red", samples=1)).end) == E_COLOR
+        ColorCondition.from_plan(end(P.ColorEnd, color="purple", samples=1))
+    assert code(CPlanEnd(end(P.ColorEnd, color="purple", samples=1)).end) == E_COLOR
     with pytest.raises(ValueError):
         ColorCondition.from_plan(end(P.ColorEnd, color="gray", samples=0))
     assert code(CPlanEnd(end(P.ColorEnd, color="gray", samples=0)).end) == E_SAMPLES

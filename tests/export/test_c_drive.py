@@ -1,5 +1,6 @@
 """The portable C runtime's balancer, odometry and light modules give the Python runtime's results
-bit for bit (aekrunner/export/c/runtime/aek_{balancer,odometry,light}.c).
+bit for bit (aekrunner/export/c/runtime/aek_{balancer,odometry,light}.c), the IMU's heading
+(update_yaw) and the colour sensor's hue, saturation, brightness and hue classes included.
 
 The host library is built as `aek run --runtime c` builds it (doubles, no contraction) and driven
 through ctypes next to the Python classes with the same inputs. Floats are compared by their bit
@@ -19,6 +20,7 @@ from c_helpers import load_library, same
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from aekrunner import plan as PL
 from aekrunner.export.cbuild import RUNTIME_DIR
 from aekrunner.export.cstructs import (
     MOVING_AVERAGE_MAX_WINDOW,
@@ -27,12 +29,22 @@ from aekrunner.export.cstructs import (
     CCalibration,
     CDirectDrive,
     CDrive,
+    CHue,
+    CHueClasses,
     CMovingAverage,
     COdometry,
     real,
 )
 from aekrunner.runtime.balancer import PRESETS, Balancer, BalancerParams, DirectDrive, Drive
-from aekrunner.runtime.light import COLOR_NAMES, NXT_NOMINAL, LightCalibration, MovingAverage
+from aekrunner.runtime.light import (
+    COLOR_CODES,
+    COLOR_NAMES,
+    NXT_NOMINAL,
+    HueClasses,
+    LightCalibration,
+    MovingAverage,
+    hsv,
+)
 from aekrunner.runtime.odometry import Odometry
 
 MODULES = ("aek_balancer", "aek_odometry", "aek_light")
@@ -42,7 +54,7 @@ SOURCES = [RUNTIME_DIR / f"{m}.c" for m in MODULES]
 OK = 0
 B_EZERODIV, B_ENAN = 1, 2
 O_EINVAL, O_EZERODIV, O_EDOM = 1, 2, 3
-L_EWINDOW, L_EEQUAL, L_EGRAY = 1, 2, 3
+L_EWINDOW, L_EEQUAL, L_EGRAY, L_EHUE = 1, 2, 3, 4
 MAX_WINDOW = MOVING_AVERAGE_MAX_WINDOW
 
 
@@ -72,6 +84,8 @@ SIGNATURES: dict[str, tuple[object, ...]] = {  # name: (restype, *argtypes)
     "aek_odometry_heading_deg": (real, P(COdometry)),
     "aek_odometry_reset_encoders": (None, P(COdometry), real, real),
     "aek_odometry_update": (ctypes.c_int, P(COdometry), real, real),
+    "aek_odometry_reset_yaw": (None, P(COdometry), real),
+    "aek_odometry_update_yaw": (ctypes.c_int, P(COdometry), real, real, real),
     "aek_odometry_set_pose": (None, P(COdometry), REAL_P, REAL_P, REAL_P),
     "aek_moving_average_init": (ctypes.c_int, P(CMovingAverage), ctypes.c_int),
     "aek_moving_average_reset": (None, P(CMovingAverage)),
@@ -86,6 +100,9 @@ SIGNATURES: dict[str, tuple[object, ...]] = {  # name: (restype, *argtypes)
     "aek_light_calibration_normalise_classify": (ctypes.c_int, P(CCalibration), real, REAL_P),
     "aek_light_calibration_classify": (ctypes.c_int, P(CCalibration), real),
     "aek_light_color_name": (ctypes.c_char_p, ctypes.c_int),
+    "aek_hsv": (None, real, real, real, REAL_P, REAL_P, REAL_P),
+    "aek_hue_classes_init": (ctypes.c_int, P(CHueClasses), P(CHue), ctypes.c_int, real, real),
+    "aek_hue_classes_classify": (ctypes.c_int, P(CHueClasses), real, real, real),
 }
 
 
@@ -200,6 +217,12 @@ class CO:
     def update(self, left: float, right: float) -> int:
         return self.lib.aek_odometry_update(ctypes.byref(self.s), left, right)
 
+    def update_yaw(self, left: float, right: float, yaw_deg: float) -> int:
+        return self.lib.aek_odometry_update_yaw(ctypes.byref(self.s), left, right, yaw_deg)
+
+    def reset_yaw(self, yaw_deg: float) -> None:
+        self.lib.aek_odometry_reset_yaw(ctypes.byref(self.s), yaw_deg)
+
     def reset_encoders(self, left: float, right: float) -> None:
         self.lib.aek_odometry_reset_encoders(ctypes.byref(self.s), left, right)
 
@@ -221,9 +244,18 @@ def py_odometry_update(o: Odometry, left: float, right: float) -> int:
     return OK
 
 
+def py_odometry_update_yaw(o: Odometry, left: float, right: float, yaw_deg: float) -> int:
+    try:
+        o.update_yaw(left, right, yaw_deg)
+    except ValueError:  # math.cos(inf)
+        return O_EDOM
+    return OK
+
+
 ODOMETRY_STATES = {  # Python attribute: C field
     "wheel_radius_mm": "wheel_radius_mm", "d_mm": "d_mm", "_k": "k", "_e0_left": "e0_left",
-    "_e0_right": "e0_right", "distance": "distance", "x": "x", "y": "y", "omega_rad": "omega_rad",
+    "_e0_right": "e0_right", "_yaw0": "yaw0", "distance": "distance", "x": "x", "y": "y",
+    "omega_rad": "omega_rad",
     "min_x": "min_x", "max_x": "max_x", "min_y": "min_y", "max_y": "max_y",
 }
 
@@ -556,6 +588,13 @@ def test_odometry_examples(lib):
     assert (c.s.e0_left, c.s.x) == (400.0, x_before)
 
 
+def odometry_pair(lib, radius: float, tread: float, pose) -> tuple[Odometry, CO]:
+    """The Python odometry and the C one, made alike."""
+    py, c = Odometry(radius, tread, x=pose[0], y=pose[1], heading_deg=pose[2]), CO(lib, radius, tread, *pose)
+    assert c.code == OK
+    return py, c
+
+
 def random_odometry_session(r: random.Random, py: Odometry, c: CO, n: int = 200) -> None:
     enc_l, enc_r = pick(r, -1e4, 1e4, (0.0,)), pick(r, -1e4, 1e4, (0.0,))
     py.reset_encoders(enc_l, enc_r)
@@ -574,8 +613,7 @@ def random_odometry_session(r: random.Random, py: Odometry, c: CO, n: int = 200)
 @given(st.floats(0.5, 100.0), st.floats(10.0, 500.0), st.tuples(*[st.floats(-5000.0, 5000.0)] * 3), seeds)
 @props(150)
 def test_odometry_matches_python_over_200_steps(lib, radius, tread, pose, seed):
-    py, c = Odometry(radius, tread, x=pose[0], y=pose[1], heading_deg=pose[2]), CO(lib, radius, tread, *pose)
-    assert c.code == OK
+    py, c = odometry_pair(lib, radius, tread, pose)
     same_odometry(py, c, "init")
     random_odometry_session(random.Random(seed), py, c)
 
@@ -618,6 +656,72 @@ def test_odometry_cos_sin_are_pythons_on_many_angles(lib):
         c.update(k + 1.0, k + 1.0)
         same(py.x, c.s.x, f"x at heading {heading!r}")
         same(py.y, c.s.y, f"y at heading {heading!r}")
+
+
+def test_odometry_update_yaw_examples(lib):
+    c, py = CO(lib, 40.0, 140.0, 10.0, 20.0, 30.0), Odometry(40.0, 140.0, x=10.0, y=20.0, heading_deg=30.0)
+    for o in (c, py):
+        o.reset_encoders(5.0, 5.0)
+        o.reset_yaw(12.5)
+    same_odometry(py, c, "reset")
+    # the wheels say straight on; the IMU says a quarter turn left: the IMU wins
+    assert c.update_yaw(365.0, 365.0, 102.5) == OK
+    py.update_yaw(365.0, 365.0, 102.5)
+    same_odometry(py, c, "quarter turn")
+    assert c.heading_deg == pytest.approx(120.0)
+    # a spin of the wheels on the spot with the IMU still: no heading change, no distance
+    assert c.update_yaw(265.0, 465.0, 102.5) == OK
+    py.update_yaw(265.0, 465.0, 102.5)
+    same_odometry(py, c, "slip")
+    assert c.heading_deg == pytest.approx(120.0)
+    # an infinite yaw: math.cos raises; the encoders and the yaw were taken, the pose was not moved
+    x_before = c.s.x
+    assert c.update_yaw(300.0, 300.0, math.inf) == O_EDOM
+    assert py_odometry_update_yaw(py, 300.0, 300.0, math.inf) == O_EDOM
+    assert (c.s.e0_left, c.s.x) == (300.0, x_before)
+    same_odometry(py, c, "inf")
+
+
+def random_yaw_session(r: random.Random, py: Odometry, c: CO, n: int = 200) -> None:
+    enc_l, enc_r, yaw = pick(r, -1e4, 1e4, (0.0,)), pick(r, -1e4, 1e4, (0.0,)), pick(r, -720.0, 720.0)
+    for o in (py, c):
+        o.reset_encoders(enc_l, enc_r)
+        o.reset_yaw(yaw)
+    for k in range(n):
+        if r.random() < 0.05:
+            pose = [pick(r, -3000.0, 3000.0, (0.0, -0.0)) if r.random() < 0.5 else None for _ in range(3)]
+            py.set_pose(*pose)
+            c.set_pose(*pose)
+        if r.random() < 0.5:  # the two kinds of step, mixed (the heading of either)
+            enc_l += pick(r, -20.0, 20.0, (0.0, 1e6))
+            enc_r += pick(r, -20.0, 20.0, (0.0, -1e6))
+            yaw += pick(r, -5.0, 5.0, (0.0, -0.0, 1e-300))
+            assert py_odometry_update_yaw(py, enc_l, enc_r, yaw) == c.update_yaw(enc_l, enc_r, yaw), k
+        else:
+            enc_l += pick(r, -20.0, 20.0)
+            enc_r += pick(r, -20.0, 20.0)
+            assert py_odometry_update(py, enc_l, enc_r) == c.update(enc_l, enc_r), f"step {k}"
+        same_odometry(py, c, f"step {k}")
+
+
+@given(st.floats(0.5, 100.0), st.floats(10.0, 500.0), st.tuples(*[st.floats(-5000.0, 5000.0)] * 3), seeds)
+@props(150)
+def test_odometry_update_yaw_matches_python_over_200_steps(lib, radius, tread, pose, seed):
+    py, c = odometry_pair(lib, radius, tread, pose)
+    random_yaw_session(random.Random(seed), py, c)
+
+
+@given(st.tuples(st.floats(0.5, 100.0), st.floats(10.0, 500.0), wild, wild, wild),
+       st.lists(st.tuples(wild, wild, wild), max_size=20), wild)
+@props(300)
+def test_odometry_update_yaw_matches_python_on_any_floats(lib, init, steps, yaw0):
+    py, c = Odometry(init[0], init[1], x=init[2], y=init[3], heading_deg=init[4]), CO(lib, *init)
+    py.reset_yaw(yaw0)
+    c.reset_yaw(yaw0)
+    same_odometry(py, c, "init")
+    for k, (left, right, yaw) in enumerate(steps):
+        assert py_odometry_update_yaw(py, left, right, yaw) == c.update_yaw(left, right, yaw), k
+        same_odometry(py, c, f"step {k}")
 
 
 # ------------------------------------------------------------------------------------------------
@@ -675,8 +779,8 @@ def test_calibration_examples(lib):
     ev3 = CCal(lib, 55.0, 0.0, None)  # the EV3 reflect value falls with darkness
     assert ev3.code == OK and lib.aek_light_calibration_polarity(ev3.p) == -1
     assert ev3.thresholds() == (0.5, 0.5)
-    assert [lib.aek_light_color_name(k).decode() for k in range(3)] == list(COLOR_NAMES)
-    assert lib.aek_light_color_name(3) is None and lib.aek_light_color_name(-1) is None
+    assert [lib.aek_light_color_name(k).decode() for k in range(len(COLOR_NAMES))] == list(COLOR_NAMES)
+    assert lib.aek_light_color_name(len(COLOR_NAMES)) is None and lib.aek_light_color_name(-1) is None
 
 
 @given(st.floats(-1000.0, 1000.0), st.floats(-1000.0, 1000.0),
@@ -727,3 +831,114 @@ def test_light_task_pipeline_matches_python(lib, window, white, black, seed):
         c_norm, c_cls = c_cal.normalise_classify(c_smooth)
         same(py_norm, c_norm, f"norm {k}")
         assert py_cls == c_cls, k
+
+
+# ------------------------------------------------------------------------------------------------
+# the colour sensor: hsv and the hue classes
+
+
+def c_hsv(lib: ctypes.CDLL, r: float, g: float, b: float) -> tuple[float, float, float]:
+    h, s, v = real(), real(), real()
+    lib.aek_hsv(r, g, b, ctypes.byref(h), ctypes.byref(s), ctypes.byref(v))
+    return h.value, s.value, v.value
+
+
+class CHC:
+    """HueClasses in C over a table of plan.Hue (kept alive here, as the plan's tables are)."""
+
+    def __init__(self, lib: ctypes.CDLL, hues: tuple[PL.Hue, ...], saturation: float,
+                 brightness: float) -> None:
+        self.lib = lib
+        self.table = (CHue * max(1, len(hues)))(*[CHue(COLOR_CODES[h.name], h.lo_deg, h.hi_deg)
+                                                   for h in hues])
+        self.s = CHueClasses()
+        self.code = lib.aek_hue_classes_init(ctypes.byref(self.s), self.table, len(hues),
+                                             saturation, brightness)
+
+    def classify(self, h: float, s: float, v: float) -> int:
+        return self.lib.aek_hue_classes_classify(ctypes.byref(self.s), h, s, v)
+
+
+def py_hue_classes(hues: tuple[PL.Hue, ...], saturation: float, brightness: float) -> HueClasses:
+    return HueClasses([(h.name, h.lo_deg, h.hi_deg) for h in hues], saturation, brightness)
+
+
+def same_hsv(lib: ctypes.CDLL, r: float, g: float, b: float) -> tuple[float, float, float]:
+    py = hsv(r, g, b)
+    c = c_hsv(lib, r, g, b)
+    for name, a, bb in zip(("hue", "saturation", "brightness"), py, c, strict=True):
+        same(a, bb, f"{name} of {(r, g, b)!r}")
+    return py
+
+
+counts = st.floats(0.0, 1024.0) | st.integers(0, 1024).map(float)
+
+
+def test_hsv_examples(lib):
+    assert same_hsv(lib, 1024.0, 0.0, 0.0) == (0.0, 100.0, 100.0)
+    assert same_hsv(lib, 0.0, 512.0, 0.0) == (120.0, 100.0, 50.0)
+    assert same_hsv(lib, 0.0, 0.0, 1024.0) == (240.0, 100.0, 100.0)
+    assert same_hsv(lib, 1024.0, 0.0, 1.0)[0] > 359.0  # a red just past magenta: wraps below 360
+    assert same_hsv(lib, 0.0, 0.0, 0.0) == (0.0, 0.0, 0.0)
+    assert same_hsv(lib, 300.0, 300.0, 300.0) == (0.0, 0.0, 300.0 * 100.0 / 1024.0)
+    for rgb in [(0.0, 0.0, -1.0), (-5.0, -1.0, -2.0), (math.nan, 1.0, 2.0), (1.0, math.inf, 2.0)]:
+        same_hsv(lib, *rgb)
+
+
+@given(counts, counts, counts)
+@props(3000)
+def test_hsv_matches_python_on_sensor_counts(lib, r, g, b):
+    same_hsv(lib, r, g, b)
+
+
+@given(wild, wild, wild)
+@props(500)
+def test_hsv_matches_python_on_any_floats(lib, r, g, b):
+    same_hsv(lib, r, g, b)
+
+
+def test_hue_classes_examples(lib):
+    py = py_hue_classes(PL.DEFAULT_HUES, 35.0, 10.0)
+    c = CHC(lib, PL.DEFAULT_HUES, 35.0, 10.0)
+    assert c.code == OK
+    probes = {(0.0, 100.0, 100.0): "red", (350.0, 50.0, 50.0): "red", (20.0, 50.0, 50.0): "red",
+              (30.0, 50.0, 50.0): None, (50.0, 50.0, 50.0): "yellow", (120.0, 50.0, 50.0): "green",
+              (220.0, 50.0, 50.0): "blue", (270.0, 50.0, 50.0): None,
+              (220.0, 34.9, 50.0): None, (220.0, 50.0, 9.9): None, (220.0, 35.0, 10.0): "blue"}
+    for (h, s, v), name in probes.items():
+        want = -1 if name is None else COLOR_CODES[name]
+        assert py.classify(h, s, v) == c.classify(h, s, v) == want, (h, s, v)
+    assert CHC(lib, (), 35.0, 10.0).classify(220.0, 50.0, 50.0) == -1
+    assert lib.aek_hue_classes_init(ctypes.byref(CHueClasses()), None, 1, 0.0, 0.0) == L_EHUE
+    assert lib.aek_hue_classes_init(ctypes.byref(CHueClasses()), (CHue * 1)(CHue(7, 0.0, 1.0)), 1,
+                                    0.0, 0.0) == L_EHUE
+    assert lib.aek_hue_classes_init(ctypes.byref(CHueClasses()), None, -1, 0.0, 0.0) == L_EHUE
+
+
+hue_deg = st.floats(0.0, 360.0) | st.integers(0, 360).map(float)
+hue_ranges = st.lists(st.builds(PL.Hue, st.sampled_from(COLOR_NAMES[3:]), hue_deg, hue_deg),
+                      max_size=6).map(tuple)
+
+
+@given(hue_ranges, st.floats(0.0, 100.0), st.floats(0.0, 100.0), st.lists(st.tuples(counts, counts, counts),
+                                                                          min_size=1, max_size=50))
+@props(500)
+def test_hue_classes_match_python_on_random_rgb(lib, hues, saturation, brightness, readings):
+    """What LightTask does with an RGB reading: hsv, then the first hue range that holds."""
+    py = py_hue_classes(hues, saturation, brightness)
+    c = CHC(lib, hues, saturation, brightness)
+    assert c.code == OK
+    for r, g, b in readings:
+        h, s, v = same_hsv(lib, r, g, b)
+        assert py.classify(h, s, v) == c.classify(h, s, v), (hues, (r, g, b))
+    for h, s, v in [(hue.lo_deg, 50.0, 50.0) for hue in hues] + [(hue.hi_deg, 50.0, 50.0) for hue in hues]:
+        assert py.classify(h, s, v) == c.classify(h, s, v), (hues, h)  # on a range's ends
+
+
+@given(hue_ranges, wild, wild, st.lists(st.tuples(wild, wild, wild), max_size=20))
+@props(300)
+def test_hue_classes_match_python_on_any_floats(lib, hues, saturation, brightness, probes):
+    py = py_hue_classes(hues, saturation, brightness)
+    c = CHC(lib, hues, saturation, brightness)
+    for h, s, v in probes:
+        assert py.classify(h, s, v) == c.classify(h, s, v)

@@ -29,6 +29,7 @@ from aekrunner.dsl.load import load
 from aekrunner.export.cbuild import RUNTIME_DIR, build
 from aekrunner.export.cstructs import (
     ADVANCE,
+    COLOR_RGB,
     ENCODERS,
     HOST_RUN,
     READ,
@@ -92,17 +93,56 @@ def c_snapshot(s: CState) -> tuple[object, ...]:
 
 
 class Recording(KinematicRobot):
-    """The Python side's fake: records the state (and the step) at every advance."""
+    """The Python side's fake: records the state (and the step) at every advance, and counts the
+    colour sensor's reads."""
 
     def __init__(self, **kw: Any) -> None:
         super().__init__(**kw)
         self.steps: list[tuple[int, tuple[object, ...]]] = []
         self.interp: Interpreter | None = None
+        self.rgb_reads = 0
 
     def advance(self, dt_ms: int) -> None:
         assert self.interp is not None
         self.steps.append((dt_ms, py_snapshot(self.interp.state)))
         super().advance(dt_ms)
+
+    def color_rgb(self) -> tuple[float, float, float]:
+        self.rgb_reads += 1
+        return super().color_rgb()
+
+
+class ImuColourRobot(KinematicRobot):
+    """A fake whose gyro senses its true yaw rate (a hub's IMU, with a small drift) and whose
+    colour sensor sees a blue band across x 300..340 mm and a red one across y 200..260 mm (its
+    grey level elsewhere, with a tint that varies along the floor)."""
+
+    def __init__(self, **kw: Any) -> None:
+        super().__init__(**kw)
+        self.rate = 0.0
+
+    def advance(self, dt_ms: int) -> None:
+        h0 = self._h
+        super().advance(dt_ms)
+        self.rate = math.degrees(self._h - h0) / (dt_ms * 0.001)
+
+    def gyro_raw(self) -> float:
+        return super().gyro_raw() + self.rate + 0.25
+
+    def color_rgb(self) -> tuple[float, float, float]:
+        x, y = self.point_ahead(self.light_offset_mm)
+        if 300.0 <= x <= 340.0:
+            return 120.0, 300.0 + (x - 300.0), 800.0
+        if 200.0 <= y <= 260.0:
+            return 900.0, 120.0, 100.0 + (y - 200.0)
+        r, g, b = super().color_rgb()
+        return r, g - (x % 7.0), b + (y % 5.0) / 3.0
+
+
+def robot_class(base: type[KinematicRobot], recording: bool) -> type[KinematicRobot]:
+    if not recording:
+        return base
+    return base if issubclass(base, Recording) else type(f"Recording{base.__name__}", (Recording, base), {})
 
 
 class Recorded(Task):
@@ -130,8 +170,10 @@ def recorded(inner: Task, calls: list[tuple[str, int]], state: Any) -> Task:
     return cls(inner, calls, state)
 
 
-def run_python(plan: P.Plan, robot_kw: dict[str, Any], limit_ms: int) -> dict[str, Any]:
-    robot = Recording(**robot_kw)
+def run_python(plan: P.Plan, robot_kw: dict[str, Any], limit_ms: int,
+               robot_cls: type[KinematicRobot] = KinematicRobot) -> dict[str, Any]:
+    robot = robot_class(robot_cls, True)(**robot_kw)
+    assert isinstance(robot, Recording)
     interp = Interpreter(plan, robot, time_limit_ms=limit_ms, timing=False)
     robot.interp = interp
     calls: list[tuple[str, int]] = []
@@ -144,11 +186,22 @@ def run_python(plan: P.Plan, robot_kw: dict[str, Any], limit_ms: int) -> dict[st
     corrections = [(e["t_ms"], e["name"]) for e in result.trace.events if e["type"] == "correction"]
     return {"steps": robot.steps, "blocks": result.blocks, "sections": result.sections_reached,
             "result": (result.result, result.reason, result.t_end_ms), "calls": calls,
-            "corrections": sorted(corrections), "pwm": (robot.pwm_left, robot.pwm_right)}
+            "corrections": sorted(corrections), "pwm": (robot.pwm_left, robot.pwm_right),
+            "rgb_reads": robot.rgb_reads}
 
 
-def run_c(lib: ctypes.CDLL, plan: P.Plan, robot_kw: dict[str, Any], limit_ms: int) -> dict[str, Any]:
-    robot = KinematicRobot(**robot_kw)
+def rgb_callback(robot: KinematicRobot, reads: list[int]) -> Any:
+    """hal.color_rgb over the fake's, counting its calls in reads[0]."""
+    def color_rgb(_ctx: Any, red: Any, green: Any, blue: Any) -> None:
+        reads[0] += 1
+        red[0], green[0], blue[0] = robot.color_rgb()
+    return COLOR_RGB(color_rgb)
+
+
+def run_c(lib: ctypes.CDLL, plan: P.Plan, robot_kw: dict[str, Any], limit_ms: int,
+          robot_cls: type[KinematicRobot] = KinematicRobot) -> dict[str, Any]:
+    robot = robot_cls(**robot_kw)
+    rgb_reads = [0]
     tables = Tables(plan)
     buf = ctypes.create_string_buffer(lib.aek_runtime_sizeof())
     state = CState.from_buffer(buf)
@@ -175,7 +228,7 @@ def run_c(lib: ctypes.CDLL, plan: P.Plan, robot_kw: dict[str, Any], limit_ms: in
     hal = CHal(None, ENCODERS(encoders), READ(lambda _c: robot.light_raw()),
                READ(lambda _c: robot.gyro_raw()), READ(lambda _c: robot.sonar_mm()),
                READ(lambda _c: robot.battery_mv()), TIME(lambda _c: robot.time_ms()),
-               SET_PWM(set_pwm), ADVANCE(advance))
+               SET_PWM(set_pwm), ADVANCE(advance), rgb_callback(robot, rgb_reads))
     hosts = [HOST_RUN(lambda _c, _rt, name=name: calls.append((name, state.time_ms)))
              for name in ("trace", "supervisor")]
     no_stop = HOST_RUN()  # NULL: no stop hook
@@ -189,7 +242,7 @@ def run_c(lib: ctypes.CDLL, plan: P.Plan, robot_kw: dict[str, Any], limit_ms: in
     n_loop = lib.aek_runtime_loop_blocks(buf, loop, 8)
     return {"steps": steps, "events": events, "tables": tables, "calls": calls, "t_end": state.time_ms,
             "loop": (n_loop, list(loop[:min(n_loop, 8)])),
-            "pwm": (robot.pwm_left, robot.pwm_right)}
+            "pwm": (robot.pwm_left, robot.pwm_right), "rgb_reads": rgb_reads[0]}
 
 
 def c_outcome(c: dict[str, Any], plan: P.Plan, limit_ms: int) -> dict[str, Any]:
@@ -246,12 +299,13 @@ def reason_text(t: Tables, plan: P.Plan, ev: CEvent, limit_ms: int,
     return f"C reason {ev.b}"
 
 
-def compare(lib: ctypes.CDLL, text: str, limit_ms: int = 20_000, **robot_kw: Any) -> dict[str, Any]:
+def compare(lib: ctypes.CDLL, text: str, limit_ms: int = 20_000,
+            robot_cls: type[KinematicRobot] = KinematicRobot, **robot_kw: Any) -> dict[str, Any]:
     loaded = load("t.aek", textwrap.dedent(text))
     assert loaded.ok and loaded.checked is not None, loaded.diagnostics
     plan = compile_plan(loaded.checked)
-    py = run_python(plan, robot_kw, limit_ms)
-    c = run_c(lib, plan, robot_kw, limit_ms)
+    py = run_python(plan, robot_kw, limit_ms, robot_cls)
+    c = run_c(lib, plan, robot_kw, limit_ms, robot_cls)
     out = c_outcome(c, plan, limit_ms)
     assert len(c["steps"]) == len(py["steps"])
     for n, (cs, ps) in enumerate(zip(c["steps"], py["steps"], strict=True)):
@@ -264,6 +318,9 @@ def compare(lib: ctypes.CDLL, text: str, limit_ms: int = 20_000, **robot_kw: Any
     assert out["corrections"] == py["corrections"]
     assert out["result"] == py["result"]
     assert c["pwm"] == py["pwm"]
+    # the colour sensor is read as often (never, for a plan that names no hue's colour)
+    assert c["rgb_reads"] == py["rgb_reads"]
+    assert (py["rgb_reads"] > 0) == plan.light.rgb
     return py
 
 
@@ -411,6 +468,55 @@ def test_speed_ramps_by_distance_and_time(lib: ctypes.CDLL) -> None:
     ''', **ROBOT)
 
 
+COLOUR = '''
+strategy "colour"
+light { white 400 black 800 gray 600 smoothing 3 }
+profile fake { drive direct wheel_radius 40 mm half_tread 70 mm heading imu }
+section s {
+  block "to blue" straight { speed 50 until { color blue for 2 -> "spin"
+                                              distance 800 mm -> abort "no blue" } }
+  block "spin" turn by 90 deg { speed 30 }
+  block "to red" straight { speed 40 until { color red -> finish
+                                             time 3 s -> abort "no red" } }
+}
+'''
+
+
+def test_the_imu_heading_and_colours_told_by_hue(lib: ctypes.CDLL) -> None:
+    py = compare(lib, COLOUR, robot_cls=ImuColourRobot, tread_mm=140)
+    assert py["result"][:2] == ("finished", "finish")
+    assert [b["fired"] for b in py["blocks"]] == ["color blue for 2", "heading reached", "color red"]
+    yaw, hue = FIELDS.index("yaw"), FIELDS.index("hue")
+    assert any(state[yaw] != comparable(0.0) for _, state in py["steps"])
+    assert any(state[hue] != comparable(0.0) for _, state in py["steps"])
+
+
+def test_the_wheels_heading_with_colours_and_the_imu_heading_without(lib: ctypes.CDLL) -> None:
+    compare(lib, COLOUR.replace(" heading imu", ""), robot_cls=ImuColourRobot, tread_mm=140)
+    compare(lib, HEAD.replace("half_tread 70 mm", "half_tread 70 mm heading imu") + '''
+        section s {
+          block "go" straight { speed 50 until distance 300 mm }
+          block "spin" turn by -120 deg { speed 30 }
+          finish
+        }
+    ''', robot_cls=ImuColourRobot, tread_mm=150)  # the wheels' tread is not the profile's
+
+
+def test_a_plan_that_reads_colours_needs_the_hals_color_rgb(lib: ctypes.CDLL) -> None:
+    loaded = load("t.aek", textwrap.dedent(COLOUR))
+    assert loaded.checked is not None
+    tables = Tables(compile_plan(loaded.checked))
+    assert tables.c.rgb == 1 and tables.c.heading == 1 and tables.c.n_hues == 4
+    robot = KinematicRobot()
+    buf = ctypes.create_string_buffer(lib.aek_runtime_sizeof())
+    read = READ(lambda _c: 0.0)
+    hal = CHal(None, ENCODERS(lambda _c, left, right: None), read, read, read, read,
+               TIME(lambda _c: robot.time_ms()), SET_PWM(lambda _c, left, right: None),
+               ADVANCE(lambda _c, dt: None))  # no color_rgb: NULL
+    assert lib.aek_runtime_init_at(buf, ctypes.byref(tables.c), ctypes.byref(hal), 0.0, 0.0, 0.0,
+                                   1000) == -12  # AEK_REASON_E_HAL
+
+
 # ---- on the robot: one tick instant at a time, or one task body at a time -------------------------
 
 def run_c_by_ticks(lib: ctypes.CDLL, plan: P.Plan, robot_kw: dict[str, Any], limit_ms: int,
@@ -435,7 +541,8 @@ def run_c_by_ticks(lib: ctypes.CDLL, plan: P.Plan, robot_kw: dict[str, Any], lim
     hal = CHal(None, ENCODERS(encoders), READ(lambda _c: robot.light_raw()),
                READ(lambda _c: robot.gyro_raw()), READ(lambda _c: robot.sonar_mm()),
                READ(lambda _c: robot.battery_mv()), TIME(lambda _c: robot.time_ms()),
-               SET_PWM(lambda _c, left, right: robot.set_pwm(left, right)), ADVANCE(never))
+               SET_PWM(lambda _c, left, right: robot.set_pwm(left, right)), ADVANCE(never),
+               rgb_callback(robot, [0]))
     nothing = HOST_RUN(lambda _c, _rt: None)
     assert lib.aek_runtime_init_at(buf, ctypes.byref(tables.c), ctypes.byref(hal), 0.0, 0.0, 0.0,
                                    limit_ms) == 0

@@ -35,6 +35,7 @@ from aekrunner.export import cstructs as S
 from aekrunner.export.bundle import MARKER, sizes
 from aekrunner.export.csource import COUNTS, PLAN_SYMBOL, _union_member, c_real, c_string, plan_source
 from aekrunner.export.tables import Tables
+from aekrunner.runtime.light import COLOR_CODES
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCS_FENCE = re.compile(r"^```aek\n(.*?)^```", re.M | re.S)
@@ -132,6 +133,24 @@ def test_the_shipped_strategies_source_is_their_tables(name: str) -> None:
     same_memory(c, tables.c, S.CPlan, "plan")
     assert c.n_items == len(plan.items) > 20
     assert [c.item_names[k].decode() for k in range(c.n_item_names)] == tables.names
+
+
+def test_the_colour_and_imu_fields_are_in_the_source_as_in_the_tables() -> None:
+    plan = compile_plan(load_strategy(str(ROOT / "tests" / "data" / "spike_colour.aek")).checked)
+    _lib, c = compiled_plan(plan)
+    same_memory(c, Tables(plan).c, S.CPlan, "plan")
+    assert (c.heading, c.rgb, c.n_hues) == (1, 1, len(plan.light.hues))
+    assert [(c.hues[k].color, c.hues[k].lo_deg, c.hues[k].hi_deg) for k in range(c.n_hues)] == \
+        [(COLOR_CODES[h.name], h.lo_deg, h.hi_deg) for h in plan.light.hues]
+    _header, source = plan_source(plan)
+    for text in (".heading = AEK_HEADING_IMU", ".rgb = 1", ".color = AEK_LIGHT_RED, .lo_deg = 330.0",
+                 ".saturation_pct = 35.0", ".brightness_pct = 10.0"):
+        assert text in source, text
+    # a strategy that names no hue's colour: the wheels' heading, the colour sensor unread
+    plan = compile_plan(load_strategy(str(ROOT / "courses" / "out_2010.aek")).checked)
+    assert (Tables(plan).c.heading, Tables(plan).c.rgb) == (0, 0)
+    source = plan_source(plan)[1]
+    assert "AEK_HEADING_" not in source and ".rgb =" not in source
 
 
 def test_every_reference_example_exports_to_its_tables() -> None:

@@ -2,55 +2,32 @@
 for the whole page (the first session's export is what the later ones build on), and its
 printed lines compared with the page's.
 
-A few commands need what no test machine has (nxtOSEK and an NXT, clang); they are listed in
-NOT_HERE and only those are left out. A session that ends its output with `...` shows its first
-lines only. The session "on a machine without a C compiler" runs with
+A few commands need what no test machine has (nxtOSEK and an NXT, SPIKE-RT and a SPIKE hub,
+clang); they are listed in NOT_HERE and only those are left out. A session that ends its output
+with `...` shows its first lines only. The session "on a machine without a C compiler" runs with
 a PATH that holds the Python and `aek` and nothing else.
 """
 
 from __future__ import annotations
 
 import os
-import re
 import subprocess
 import sys
 from pathlib import Path
 
 from c_helpers import require_compiler
+from doc_sessions import sessions as page_sessions
+from doc_sessions import shown
 
 ROOT = Path(__file__).resolve().parents[2]
 PAGE = ROOT / "docs" / "export.md"
-SESSION = re.compile(r"^```console\n(.*?)^```", re.M | re.S)
-NOT_HERE = ("NXTOSEK_ROOT=", "cd build/out/nxtosek", "rxeflash", "CC=clang", "aek sweep")
+NOT_HERE = ("NXTOSEK_ROOT=", "cd build/out/nxtosek", "rxeflash", "CC=clang", "aek sweep",
+            "sdk/workspace", "make img=", "make upload")
 NO_COMPILER = "# on a machine without a C compiler"
 
 
 def sessions() -> list[list[tuple[str, list[str]]]]:
-    """Each console block as (command, expected output lines) pairs; a here-document's lines
-    belong to its command."""
-    out = []
-    for m in SESSION.finditer(PAGE.read_text(encoding="utf-8")):
-        steps: list[tuple[str, list[str]]] = []
-        lines = m.group(1).splitlines()
-        k = 0
-        while k < len(lines):
-            line = lines[k]
-            assert line.startswith("$ "), f"output before a command: {line!r}"
-            command = line[2:]
-            k += 1
-            if (heredoc := re.search(r"<<'(\w+)'", command)) is not None:
-                while lines[k] != heredoc.group(1):
-                    command += "\n" + lines[k]
-                    k += 1
-                command += "\n" + lines[k]
-                k += 1
-            expected = []
-            while k < len(lines) and not lines[k].startswith("$ "):
-                expected.append(lines[k])
-                k += 1
-            steps.append((command, expected))
-        out.append(steps)
-    return out
+    return page_sessions(PAGE.read_text(encoding="utf-8"))
 
 
 def test_the_page_has_its_sessions() -> None:
@@ -81,8 +58,7 @@ def test_every_session_prints_what_the_page_says(tmp_path: Path) -> None:
             done = subprocess.run(["/bin/sh", "-c", command], cwd=tmp_path, env=here, text=True,
                                   capture_output=True, timeout=600)
             printed = (done.stdout + done.stderr).splitlines()
-            if expected[-1:] == ["..."]:  # the page shows the first lines only
-                printed = printed[:len(expected) - 1] + ["..."]
+            printed = shown(printed, expected)
             assert printed == expected, f"{command!r} printed {printed!r}"
             status = done.returncode
             ran += 1

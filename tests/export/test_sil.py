@@ -54,11 +54,17 @@ CASES = [("out_2010", "none", 1), ("out_2010", "default", 2), ("out_2010", "hars
          ("out_2010", "harsh", 1), ("in_2010", "default", 3)]
 
 
-@pytest.mark.parametrize(("name", "disturbance", "seed"), [*CASES, ("spike", "default", 3)])
+DATA = {"spike": "spike_trace.aek", "spike_colour": "spike_colour.aek"}
+"""tests/data's strategies: spike, a `drive direct` strategy on the differential-drive robot;
+spike_colour, one that takes its heading from the hub's IMU (`extends spike_rehacks`) and ends
+a block on a colour told by its hue (the colour sensor's RGB read every 4 ms)."""
+
+
+@pytest.mark.parametrize(("name", "disturbance", "seed"), [
+    *CASES, ("spike", "default", 3), ("spike_colour", "default", 1), ("spike_colour", "default", 2)])
 def test_the_c_runtime_writes_the_python_runtimes_files(tmp_path: Path, name: str, disturbance: str,
                                                         seed: int) -> None:
-    # spike: a `drive direct` strategy on the differential-drive robot
-    path = ROOT / "tests" / "data" / "spike_trace.aek" if name == "spike" else COURSES / f"{name}.aek"
+    path = ROOT / "tests" / "data" / DATA[name] if name in DATA else COURSES / f"{name}.aek"
     loaded = load_strategy(str(path))
     for runtime in ("python", "c"):
         run = dry_run(loaded, seed=seed, disturbance=disturbance, runtime=runtime)
@@ -71,7 +77,7 @@ def test_the_c_runtime_writes_the_python_runtimes_files(tmp_path: Path, name: st
     py_s = comparable_summary(tmp_path / "python" / "summary.json")
     c_s = comparable_summary(tmp_path / "c" / "summary.json")
     assert py_s == c_s
-    assert py_s["task_stats"]["balance"]["calls"] > 1000
+    assert py_s["task_stats"]["balance"]["calls"] > (500 if name == "spike_colour" else 1000)
 
 
 def test_aek_run_runtime_c_prints_the_same_summary(tmp_path: Path) -> None:

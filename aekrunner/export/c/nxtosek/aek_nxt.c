@@ -5,6 +5,9 @@
  * - aek_hal over the ecrobot API: the wheel encoders in degrees, the light and gyro sensors' raw
  *   counts, the sonar's cm as mm (HUGE_VAL when nothing echoes), the battery in mV, the system
  *   tick in ms, and the PWM of both motors (brake mode, as nxtOSEK's nxtway_gs sample drives them).
+ *   The NXT light sensor has no colour: color_rgb gives its grey level in all three channels, so a
+ *   plan that reads colours sees no hue (its saturation is 0) and keeps the reflection's white,
+ *   gray or black.
  * - The OSEK tasks of aek_nxt.oil: one task per runtime task, each calling
  *   aek_runtime_run_task (the default); or, built with AEK_NXT_ONE_TASK and aek_nxt_tick.oil, one
  *   task every tick (2 ms) calling aek_runtime_tick, which runs the tasks due at that instant in
@@ -119,6 +122,29 @@ static void aek_nxt_set_pwm(void *ctx, int left, int right)
     nxt_motor_set_speed(AEK_NXT_MOTOR_RIGHT, right, AEK_NXT_BRAKE);
 }
 
+/* The light sensor's grey level as an RGB reading, the same in each channel: AEK_RGB_FULL on the
+ * plan's white, 0 on its black, in between linearly, and clamped to 0 .. AEK_RGB_FULL (as the
+ * simulator's grey-floor robot gives it). Its saturation is 0, so no hue class ever holds. */
+static void aek_nxt_color_rgb(void *ctx, real *red, real *green, real *blue)
+{
+    const real raw = (real)ecrobot_get_light_sensor(AEK_NXT_LIGHT);
+    const real white = aek_strategy_plan.white;
+    const real black = aek_strategy_plan.black;
+    real v = (real)AEK_RGB_FULL;
+    (void)ctx;
+    if (black != white) {
+        v = (real)AEK_RGB_FULL * (black - raw) / (black - white);
+    }
+    if (v < (real)0) {
+        v = (real)0;
+    } else if (v > (real)AEK_RGB_FULL) {
+        v = (real)AEK_RGB_FULL;
+    }
+    *red = v;
+    *green = v;
+    *blue = v;
+}
+
 /* the platform's timer brings the next instant: nothing to do */
 static void aek_nxt_advance(void *ctx, int32_t dt_ms)
 {
@@ -136,6 +162,7 @@ static const aek_hal aek_nxt_hal = {
     .time_ms = aek_nxt_time_ms,
     .set_pwm = aek_nxt_set_pwm,
     .advance = aek_nxt_advance,
+    .color_rgb = aek_nxt_color_rgb,
 };
 
 /* ---- ecrobot's hooks -------------------------------------------------------------------------- */

@@ -180,7 +180,7 @@ int aek_color_condition_init(aek_color_condition *c, int color, int samples)
 
 int aek_color_condition_from_plan(aek_color_condition *c, const aek_end *e)
 {
-    if (e->color != AEK_LIGHT_WHITE && e->color != AEK_LIGHT_GRAY && e->color != AEK_LIGHT_BLACK) {
+    if (e->color < 0 || e->color >= AEK_LIGHT_COLORS) { /* a code of plan.COLOR_NAMES */
         return AEK_CONDITIONS_E_COLOR;
     }
     return aek_color_condition_init(c, e->color, e->samples);

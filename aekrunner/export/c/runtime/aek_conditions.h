@@ -54,7 +54,7 @@
 #define AEK_CONDITIONS_E_AREA (-2)     /* the area is refused: unknown shape, radius not >= 0,
                                         * fewer than 3 or more than AEK_POLYGON_MAX corners (the
                                         * plan's CircleArea / PolygonArea raise ValueError) */
-#define AEK_CONDITIONS_E_COLOR (-3)    /* colour code not AEK_LIGHT_WHITE/GRAY/BLACK (ValueError) */
+#define AEK_CONDITIONS_E_COLOR (-3)    /* colour code not one of aek_light.h's (ValueError) */
 #define AEK_CONDITIONS_E_SAMPLES (-4)  /* samples < 1 (ValueError) */
 #define AEK_CONDITIONS_E_WINDOW (-5)   /* window < 2 (ValueError) or > AEK_STEP_WINDOW_MAX (C only) */
 #define AEK_CONDITIONS_E_ROUND (-6)    /* time_ms or over_ms / 4 infinite or NaN: Python's round()
@@ -112,7 +112,7 @@ typedef struct {
     aek_area area;    /* AreaEnd.area */
     real distance_mm; /* DistanceEnd.distance_mm */
     real time_ms;     /* TimeEnd.time_ms (rounded half to even to whole ms at init) */
-    int color;        /* ColorEnd.color as its code: AEK_LIGHT_WHITE, _GRAY, _BLACK (aek_light.h) */
+    int color;        /* ColorEnd.color as its code: AEK_LIGHT_WHITE .. AEK_LIGHT_BLUE (aek_light.h) */
     int samples;      /* ColorEnd.samples */
     real above;       /* StepEnd.above: gyro standard deviation, raw gyro units */
     real over_ms;     /* StepEnd.over_ms */
@@ -127,12 +127,12 @@ typedef struct {
 #define AEK_READS_TIME_MS (UINT32_C(1) << 0)
 #define AEK_READS_GYRO (UINT32_C(1) << 4)
 #define AEK_READS_PITCH (UINT32_C(1) << 6)
-#define AEK_READS_X (UINT32_C(1) << 12)
-#define AEK_READS_Y (UINT32_C(1) << 13)
-#define AEK_READS_HEADING (UINT32_C(1) << 14)
-#define AEK_READS_DISTANCE (UINT32_C(1) << 15)
-#define AEK_READS_COLOR (UINT32_C(1) << 23)
-#define AEK_READS_SONAR_MM (UINT32_C(1) << 24)
+#define AEK_READS_X (UINT32_C(1) << 13)
+#define AEK_READS_Y (UINT32_C(1) << 14)
+#define AEK_READS_HEADING (UINT32_C(1) << 15)
+#define AEK_READS_DISTANCE (UINT32_C(1) << 16)
+#define AEK_READS_COLOR (UINT32_C(1) << 24)
+#define AEK_READS_SONAR_MM (UINT32_C(1) << 28)
 
 /* AreaCondition: the estimated (x, y) lies in the area. (Python also keeps the plan's `area`;
  * the C keeps only its region.) */

@@ -146,7 +146,94 @@ const char *aek_light_color_name(int code)
         return "gray";
     case AEK_LIGHT_BLACK:
         return "black";
+    case AEK_LIGHT_RED:
+        return "red";
+    case AEK_LIGHT_YELLOW:
+        return "yellow";
+    case AEK_LIGHT_GREEN:
+        return "green";
+    case AEK_LIGHT_BLUE:
+        return "blue";
     default:
         return 0;
     }
+}
+
+void aek_hsv(real r, real g, real b, real *hue, real *saturation, real *brightness)
+{
+    real mx = r >= g ? r : g;
+    real mn = r <= g ? r : g;
+    real span, value, sat, h;
+
+    if (b > mx) {
+        mx = b;
+    }
+    if (b < mn) {
+        mn = b;
+    }
+    if (mx <= AEK_C(0.0)) {
+        *hue = *saturation = *brightness = AEK_C(0.0);
+        return;
+    }
+    span = mx - mn;
+    value = mx * AEK_C(100.0) / (real)AEK_RGB_FULL;
+    sat = span * AEK_C(100.0) / mx;
+    *saturation = sat;
+    *brightness = value;
+    if (span <= AEK_C(0.0)) {
+        *hue = AEK_C(0.0);
+        return;
+    }
+    if (mx == r) {
+        h = AEK_C(60.0) * (g - b) / span;
+        if (h < AEK_C(0.0)) {
+            h += AEK_C(360.0);
+        }
+    } else if (mx == g) {
+        h = AEK_C(60.0) * (b - r) / span + AEK_C(120.0);
+    } else {
+        h = AEK_C(60.0) * (r - g) / span + AEK_C(240.0);
+    }
+    *hue = h;
+}
+
+int aek_hue_classes_init(aek_hue_classes *c, const aek_hue *hues, int n, real saturation_pct,
+                         real brightness_pct)
+{
+    int k;
+
+    if (n < 0 || (n > 0 && hues == 0)) {
+        return AEK_LIGHT_EHUE;
+    }
+    for (k = 0; k < n; k++) {
+        if (hues[k].color < 0 || hues[k].color >= AEK_LIGHT_COLORS) {
+            return AEK_LIGHT_EHUE;
+        }
+    }
+    c->hues = hues;
+    c->n = n;
+    c->saturation = saturation_pct;
+    c->brightness = brightness_pct;
+    return AEK_LIGHT_OK;
+}
+
+int aek_hue_classes_classify(const aek_hue_classes *c, real hue, real saturation, real brightness)
+{
+    int k;
+
+    if (saturation < c->saturation || brightness < c->brightness) {
+        return -1;
+    }
+    for (k = 0; k < c->n; k++) {
+        const real lo = c->hues[k].lo_deg;
+        const real hi = c->hues[k].hi_deg;
+        if (lo <= hi) {
+            if (lo <= hue && hue <= hi) {
+                return c->hues[k].color;
+            }
+        } else if (hue >= lo || hue <= hi) { /* a range through 0 */
+            return c->hues[k].color;
+        }
+    }
+    return -1;
 }

@@ -32,6 +32,7 @@ int aek_odometry_init(aek_odometry *o, real wheel_radius_mm, real tread_mm,
     o->k = TWO_PI_OVER_360 * wheel_radius_mm;
     o->e0_left = AEK_C(0.0);
     o->e0_right = AEK_C(0.0);
+    o->yaw0 = AEK_C(0.0);
     o->distance = AEK_C(0.0);
     o->x = x;
     o->y = y;
@@ -52,23 +53,17 @@ void aek_odometry_reset_encoders(aek_odometry *o, real enc_left, real enc_right)
     o->e0_right = enc_right;
 }
 
-int aek_odometry_update(aek_odometry *o, real enc_left, real enc_right)
+void aek_odometry_reset_yaw(aek_odometry *o, real yaw_deg)
 {
-    const real theta_l = enc_left - o->e0_left;
-    const real theta_r = enc_right - o->e0_right;
-    real t_l, t_r, d, tread, omega, mid, x, y;
+    o->yaw0 = yaw_deg * DEG_TO_RAD; /* _RAD_PER_DEG = math.pi / 180.0 */
+}
 
-    o->e0_left = enc_left;
-    o->e0_right = enc_right;
-    t_l = theta_l * o->k;
-    t_r = theta_r * o->k;
-    d = (t_l + t_r) / AEK_C(2.0);
-    tread = AEK_C(2.0) * o->d_mm;
-    if (tread == AEK_C(0.0)) { /* a subnormal tread: Python raises after setting E0 */
-        return AEK_ODOMETRY_EZERODIV;
-    }
-    omega = (t_r - t_l) / tread;
-    mid = o->omega_rad + omega / AEK_C(2.0);
+/* Odometry._move: the step by distance d and heading change omega */
+static int move(aek_odometry *o, real d, real omega)
+{
+    const real mid = o->omega_rad + omega / AEK_C(2.0);
+    real x, y;
+
     /* math.cos/math.sin raise ValueError on an infinite argument (libm would return NaN) */
     if (isinf(mid)) {
         return AEK_ODOMETRY_EDOM;
@@ -90,6 +85,38 @@ int aek_odometry_update(aek_odometry *o, real enc_left, real enc_right)
         o->max_y = y;
     }
     return AEK_ODOMETRY_OK;
+}
+
+int aek_odometry_update(aek_odometry *o, real enc_left, real enc_right)
+{
+    const real theta_l = enc_left - o->e0_left;
+    const real theta_r = enc_right - o->e0_right;
+    real t_l, t_r, d, tread;
+
+    o->e0_left = enc_left;
+    o->e0_right = enc_right;
+    t_l = theta_l * o->k;
+    t_r = theta_r * o->k;
+    d = (t_l + t_r) / AEK_C(2.0);
+    tread = AEK_C(2.0) * o->d_mm;
+    if (tread == AEK_C(0.0)) { /* a subnormal tread: Python raises after setting E0 */
+        return AEK_ODOMETRY_EZERODIV;
+    }
+    return move(o, d, (t_r - t_l) / tread);
+}
+
+int aek_odometry_update_yaw(aek_odometry *o, real enc_left, real enc_right, real yaw_deg)
+{
+    const real theta_l = enc_left - o->e0_left;
+    const real theta_r = enc_right - o->e0_right;
+    real yaw, omega;
+
+    o->e0_left = enc_left;
+    o->e0_right = enc_right;
+    yaw = yaw_deg * DEG_TO_RAD;
+    omega = yaw - o->yaw0;
+    o->yaw0 = yaw;
+    return move(o, (theta_l * o->k + theta_r * o->k) / AEK_C(2.0), omega);
 }
 
 void aek_odometry_set_pose(aek_odometry *o, const real *x, const real *y, const real *heading_deg)

@@ -24,6 +24,7 @@
 #include "aek_conditions.h"
 #include "aek_controllers.h"
 #include "aek_correction.h"
+#include "aek_light.h"
 #include "aek_real.h"
 
 /* Depth of the decision evaluator's stack. */
@@ -107,6 +108,10 @@ typedef struct {
 #define AEK_DRIVE_BALANCE 0 /* Balancer(balancer) */
 #define AEK_DRIVE_DIRECT 1  /* DirectDrive() */
 
+/* Profile.heading: where the odometry's heading changes come from */
+#define AEK_HEADING_ODOMETRY 0 /* "odometry": the two wheels' encoders */
+#define AEK_HEADING_IMU 1      /* "imu": the state's yaw, the gyro's rate integrated */
+
 typedef struct {
     /* the profile (Interpreter's `profile`) */
     int drive;                     /* AEK_DRIVE_* */
@@ -114,12 +119,18 @@ typedef struct {
     real wheel_radius_mm;
     real half_tread_mm;
     real gyro_offset;              /* profile.gyro_offset, or 600.0 when None */
+    int heading;                   /* AEK_HEADING_* */
     /* plan.Light */
     real white;
     real black;
     int has_gray;
     real gray;
     int smoothing;                 /* the window is max(1, smoothing) */
+    const aek_hue *hues;           /* the hue ranges, checked in this order (n_hues entries) */
+    int n_hues;
+    real saturation_pct;           /* the least saturation of a hue's colour */
+    real brightness_pct;           /* the least brightness of a hue's colour */
+    int rgb;                       /* read the colour sensor (hal.color_rgb) and classify its hue */
     /* plan.Plan */
     const aek_item *items;
     int n_items;

@@ -158,6 +158,8 @@ static void balance_update(aek_runtime *rt)
     s->pwm_left = left;
     s->pwm_right = right;
     s->pitch = s->pitch * b->pitch_keep + (gyro - s->gyro_offset) * b->dt_s;
+    /* the gyro integrated without a leak: the heading of a profile that takes it from the IMU */
+    s->yaw = s->yaw + (gyro - s->gyro_offset) * b->dt_s;
 }
 
 /* ---- LightTask -------------------------------------------------------------------------------- */
@@ -175,6 +177,20 @@ static void light_update(aek_runtime *rt)
     color = aek_light_calibration_normalise_classify(&l->calibration, smooth, &norm);
     s->light_norm = norm;
     s->color = color;
+    if (l->rgb) {
+        real r, g, b;
+        int code;
+        rt->hal.color_rgb(rt->hal.ctx, &r, &g, &b);
+        aek_hsv(r, g, b, &s->hue, &s->saturation, &s->brightness);
+        code = aek_hue_classes_classify(&l->hues, s->hue, s->saturation, s->brightness);
+        if (code >= 0) {
+            s->color = code;
+        }
+    } else {
+        s->hue = 0;
+        s->saturation = 0;
+        s->brightness = 0;
+    }
 }
 
 /* ---- LocalizationTask ------------------------------------------------------------------------- */
@@ -198,6 +214,7 @@ static void localization_start(aek_runtime *rt)
     real l, r;
     rt->hal.encoders(rt->hal.ctx, &l, &r);
     aek_odometry_reset_encoders(&rt->localization.odometry, l, r);
+    aek_odometry_reset_yaw(&rt->localization.odometry, rt->state.yaw);
     localization_publish(rt);
 }
 
@@ -250,8 +267,14 @@ static void localization_update(aek_runtime *rt)
 {
     aek_localization_task *t = &rt->localization;
     real l, r;
+    int rc;
     rt->hal.encoders(rt->hal.ctx, &l, &r);
-    if (aek_odometry_update(&t->odometry, l, r) != AEK_ODOMETRY_OK) {
+    if (t->imu) {
+        rc = aek_odometry_update_yaw(&t->odometry, l, r, rt->state.yaw);
+    } else {
+        rc = aek_odometry_update(&t->odometry, l, r);
+    }
+    if (rc != AEK_ODOMETRY_OK) {
         aek_runtime_stop(rt, AEK_RESULT_ERROR, AEK_REASON_E_ODOMETRY);
         return;
     }
@@ -894,7 +917,8 @@ static int validate(aek_runtime *rt, const aek_plan *p)
 {
     int i, j;
     if (p->n_items < 0 || p->n_items > AEK_RUNTIME_ITEMS_MAX || p->n_obs < 0 || p->n_obs > AEK_OBS_MAX
-        || p->n_corrections < 0 || !branch_ok(p, p->start, 0)) {
+        || p->n_corrections < 0 || !branch_ok(p, p->start, 0)
+        || (p->heading != AEK_HEADING_ODOMETRY && p->heading != AEK_HEADING_IMU)) {
         return AEK_REASON_E_PLAN;
     }
     for (i = 0; i < p->n_items; i++) {
@@ -972,6 +996,9 @@ int aek_runtime_init_at(aek_runtime *rt, const aek_plan *plan, const aek_hal *ha
     if (rc != 0) {
         return rc;
     }
+    if (plan->rgb && hal->color_rgb == 0) {
+        return AEK_REASON_E_HAL;
+    }
     aek_state_init(&rt->state, x, y, heading_deg, plan->gyro_offset);
     if (aek_light_calibration_init(&rt->light.calibration, plan->white, plan->black, plan->has_gray,
                                    plan->gray) != AEK_LIGHT_OK
@@ -981,6 +1008,14 @@ int aek_runtime_init_at(aek_runtime *rt, const aek_plan *plan, const aek_hal *ha
                              2.0 * plan->half_tread_mm, x, y, heading_deg) != AEK_ODOMETRY_OK) {
         return AEK_REASON_E_PLAN;
     }
+    /* the hue classes only with rgb, as the Interpreter builds them (their table unread else) */
+    rt->light.rgb = plan->rgb != 0;
+    if (rt->light.rgb && aek_hue_classes_init(&rt->light.hues, plan->hues, plan->n_hues,
+                                              plan->saturation_pct, plan->brightness_pct)
+                         != AEK_LIGHT_OK) {
+        return AEK_REASON_E_PLAN;
+    }
+    rt->localization.imu = plan->heading == AEK_HEADING_IMU;
     rt->balance.drive_kind = plan->drive;
     if (plan->drive == AEK_DRIVE_BALANCE) {
         aek_balancer_init(&rt->balance.balancer, &plan->balancer);

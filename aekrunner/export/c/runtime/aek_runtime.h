@@ -49,7 +49,9 @@
 #define AEK_MAX_RESTARTS 1000
 #define AEK_CHUNK_MS 1000 /* Interpreter.run runs the scheduler in chunks of this (at most) */
 
-/* The robot (hal.Robot). Every function gets `ctx`. */
+/* The robot (hal.Robot). Every function gets `ctx`. `color_rgb` comes last, so that a robot
+ * written before it (a positional initialiser) leaves it NULL: it is called only for a plan that
+ * reads the colour sensor (plan->rgb), and such a plan is refused without it. */
 typedef struct {
     void *ctx;
     void (*encoders)(void *ctx, real *left, real *right);
@@ -60,6 +62,9 @@ typedef struct {
     int32_t (*time_ms)(void *ctx);
     void (*set_pwm)(void *ctx, int left, int right);
     void (*advance)(void *ctx, int32_t dt_ms);
+    /* the colour sensor's raw counts, 0 .. AEK_RGB_FULL a channel (a sensor without colour
+     * gives its grey level in all three); may be NULL when plan->rgb is 0 */
+    void (*color_rgb)(void *ctx, real *red, real *green, real *blue);
 } aek_hal;
 
 struct aek_runtime;
@@ -97,6 +102,8 @@ typedef struct {
 #define AEK_REASON_E_CONTROLLER (-9)  /* C only: a controller error (Python raises) */
 #define AEK_REASON_E_CONDITIONS (-10) /* C only: a plan end refused (Python raises) */
 #define AEK_REASON_E_PLAN (-11)       /* C only: a malformed table (bad index, too many) */
+#define AEK_REASON_E_HAL (-12)        /* C only: the plan reads a HAL call the robot lacks
+                                       * (color_rgb NULL for a plan with rgb) */
 
 /* event types; a, b, c as listed */
 #define AEK_EV_RUN_START 0   /* - */
@@ -148,20 +155,24 @@ typedef struct {
     real pitch_keep;
 } aek_balance_task;
 
-/* LightTask */
+/* LightTask; with `rgb` (its hue classes not None) it reads the colour sensor too */
 typedef struct {
     int period_ms;
     int priority;
     int running;
     aek_light_calibration calibration;
     aek_moving_average filter;
+    int rgb;
+    aek_hue_classes hues;
 } aek_light_task;
 
-/* LocalizationTask (its odometry and corrections; `armed` holds the armed corrections' copies) */
+/* LocalizationTask (its odometry and corrections; `armed` holds the armed corrections' copies);
+ * `imu`: the heading's changes from the state's yaw, not the wheels */
 typedef struct {
     int period_ms;
     int priority;
     int running;
+    int imu;
     aek_odometry odometry;
     aek_correction_set corrections;
     aek_correction armed[AEK_CORRECTIONS_MAX];

@@ -12,6 +12,7 @@ void aek_state_init(aek_state *s, real x, real y, real heading, real gyro_offset
     s->gyro = gyro_offset;
     s->gyro_offset = gyro_offset;
     s->pitch = 0;
+    s->yaw = 0;
     s->enc_left = 0;
     s->enc_right = 0;
     s->battery_mv = 0;
@@ -29,6 +30,9 @@ void aek_state_init(aek_state *s, real x, real y, real heading, real gyro_offset
     s->light_smooth = 0;
     s->light_norm = 0;
     s->color = 0;
+    s->hue = 0;
+    s->saturation = 0;
+    s->brightness = 0;
     s->sonar_mm = (real)HUGE_VAL;
     s->scan_active = 0;
     s->scan_seq = 0;

@@ -1,9 +1,11 @@
 /* The shared memory through which the runtime's tasks talk: a port of aekrunner/runtime/state.py.
  *
  * One flat struct, field for field in the Python's order and units: mm, degrees, ms; commands
- * -100..100; `heading` counter-clockwise positive and unwrapped; `color` 0 white, 1 gray, 2 black
- * (aek_light.h). The partition search's hits are kept by the search itself (aek_partition.h), so
- * the state holds only their count.
+ * -100..100; `heading` counter-clockwise positive and unwrapped; `yaw` the gyro's rate integrated
+ * (degrees), the heading of a profile that takes it from the IMU; `color` 0 white, 1 gray,
+ * 2 black, 3 red, 4 yellow, 5 green, 6 blue (aek_light.h); `hue` (degrees), `saturation` and
+ * `brightness` (%) the colour sensor's, when the plan reads it (else 0). The partition search's
+ * hits are kept by the search itself (aek_partition.h), so the state holds only their count.
  */
 #ifndef AEK_STATE_H
 #define AEK_STATE_H
@@ -23,6 +25,7 @@ typedef struct {
     real gyro;
     real gyro_offset;
     real pitch;
+    real yaw;
     real enc_left;
     real enc_right;
     real battery_mv;
@@ -42,6 +45,9 @@ typedef struct {
     real light_smooth;
     real light_norm;
     int color;
+    real hue;
+    real saturation;
+    real brightness;
     /* sonar and partition search (sonar_mm is HUGE_VAL when nothing echoes) */
     real sonar_mm;
     int scan_active;
