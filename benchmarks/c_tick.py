@@ -5,7 +5,8 @@
 For each strategy (default: the shipped courses/out_2010.aek and courses/in_2010.aek):
 
 1. Time per tick. One simulated run by the C runtime (`aek run --runtime c`) records every value
-   the robot's HAL returned (encoders, light, gyro, sonar, battery, clock), in order. A standalone
+   the robot's HAL returned (encoders, light, gyro, sonar, battery, clock, and the colour sensor
+   for a strategy that reads it), in order. A standalone
    C harness, built with `cc -std=c99 -O2 -DAEK_USE_CONFIG` from what `aek export` writes (the
    runtime, the plan's tables, aek_config.h), feeds those values back through its aek_hal and
    calls `aek_runtime_tick` at every 2 ms instant, timed with clock_gettime(CLOCK_MONOTONIC). So
@@ -65,8 +66,8 @@ from aekrunner.sim.robot import SimRobot
 ROOT = Path(__file__).resolve().parents[1]
 COURSES = (ROOT / "courses" / "out_2010.aek", ROOT / "courses" / "in_2010.aek")
 TIME_LIMIT_MS = 150_000
-STREAMS = ("encoders", "light", "gyro", "sonar", "battery", "time")  # the harness's order
-WIDTH = {"encoders": 2}
+STREAMS = ("encoders", "light", "gyro", "sonar", "battery", "time", "color")  # the harness's order
+WIDTH = {"encoders": 2, "color": 3}
 FLAGS = ("-std=c99", "-O2", "-DAEK_USE_CONFIG")
 REALS = {"float": (), "double": ("-DAEK_REAL_DOUBLE",)}
 MAGIC = b"AEKREC1\0"
@@ -87,9 +88,9 @@ HARNESS = r"""
 #include "aek_runtime.h"
 #include "@HEADER@"
 
-#define N_STREAMS 6
-enum { S_ENCODERS, S_LIGHT, S_GYRO, S_SONAR, S_BATTERY, S_TIME };
-static const int WIDTH[N_STREAMS] = {2, 1, 1, 1, 1, 1};
+#define N_STREAMS 7
+enum { S_ENCODERS, S_LIGHT, S_GYRO, S_SONAR, S_BATTERY, S_TIME, S_COLOR };
+static const int WIDTH[N_STREAMS] = {2, 1, 1, 1, 1, 1, 3};
 
 typedef struct {
     double *v;
@@ -103,7 +104,7 @@ typedef struct {
     int pwm_left, pwm_right;
 } replay;
 
-static const double NONE[2] = {0.0, 0.0};
+static const double NONE[3] = {0.0, 0.0, 0.0};
 
 static const double *row(replay *r, int k)
 {
@@ -138,6 +139,13 @@ static void hal_set_pwm(void *ctx, int left, int right)
     r->pwm_right = right;
 }
 static void hal_advance(void *ctx, int32_t dt_ms) { (void)ctx; (void)dt_ms; }
+static void hal_color_rgb(void *ctx, real *red, real *green, real *blue)
+{
+    const double *v = row(ctx, S_COLOR);
+    *red = (real)v[0];
+    *green = (real)v[1];
+    *blue = (real)v[2];
+}
 
 static int64_t now_ns(void)
 {
@@ -221,6 +229,7 @@ int main(int argc, char **argv)
     hal.time_ms = hal_time;
     hal.set_pwm = hal_set_pwm;
     hal.advance = hal_advance;
+    hal.color_rgb = hal_color_rgb;
 
     for (i = 0; i < 100000; i++) { /* the clock's own cost, in every figure below */
         int64_t t0 = now_ns(), t1 = now_ns();
@@ -361,6 +370,11 @@ class Recorder:
 
     def time_ms(self) -> int:
         return self._keep("time", self.robot.time_ms())
+
+    def color_rgb(self) -> tuple[float, float, float]:
+        r, g, b = self.robot.color_rgb()
+        self.values["color"] += (float(r), float(g), float(b))
+        return r, g, b
 
     def set_pwm(self, left: int, right: int) -> None:
         self.robot.set_pwm(left, right)
