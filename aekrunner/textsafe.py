@@ -37,3 +37,19 @@ def to_stderr(message: str) -> None:
     import sys
 
     print(shown(message), file=sys.stderr)
+
+
+def to_stdout(text: str) -> None:
+    """Prints a command's output. A reader that has gone (`aek run ... -o DIR | head -3`) stops
+    the printing, not the command: what it writes to files is still written, and the rest of its
+    output goes nowhere."""
+    import os
+    import sys
+
+    try:
+        print(text)
+        sys.stdout.flush()
+    except BrokenPipeError:
+        nowhere = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(nowhere, sys.stdout.fileno())
+        os.close(nowhere)

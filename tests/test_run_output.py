@@ -132,3 +132,17 @@ def test_an_output_that_is_a_device_is_written_into_not_replaced(tmp_path, comma
                         "-o", "/dev/null"], capture_output=True, text=True, timeout=120)
     assert r.returncode == 0, r.stderr
     assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
+
+
+def test_a_reader_that_goes_away_does_not_lose_the_run(tmp_path):
+    """`aek run ... -o DIR | head -1`: the summary's reader closes the pipe before the files are
+    written; the files are written all the same, and the run exits 0 without a traceback."""
+    out = tmp_path / "run"
+    p = subprocess.Popen([sys.executable, "-m", "aekrunner.cli", "run", str(GARAGE), "--out", str(out),
+                          *FAST], stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT)
+    assert p.stdout is not None and p.stderr is not None
+    p.stdout.close()  # the reader is gone before the first line
+    err = p.stderr.read().decode()
+    assert p.wait(timeout=120) == 0, err
+    assert "Traceback" not in err and "Exception ignored" not in err, err
+    assert sorted(f.name for f in out.iterdir()) == ["events.jsonl", "summary.json", "trace.csv"]

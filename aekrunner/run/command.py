@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 
 from ..common import EXIT_OK, EXIT_USAGE, MapLoadError, load_runnable, refuse, refuse_map
-from ..textsafe import shown, to_stderr, visible
+from ..textsafe import shown, to_stderr, to_stdout, visible
 
 
 def run(args: argparse.Namespace) -> int:
@@ -43,7 +43,7 @@ def run(args: argparse.Namespace) -> int:
             return EXIT_USAGE
         except MapLoadError as exc:
             return refuse_map(exc, args, "run")
-        print(visible(render_summary(run.summary)))  # names and reasons come from the file
+        to_stdout(visible(render_summary(run.summary)))  # names and reasons come from the file
         if output is not None:
             assert output.staging is not None  # open() made it
             try:
@@ -51,7 +51,7 @@ def run(args: argparse.Namespace) -> int:
             except OSError as exc:
                 raise output.write_failed(exc) from None
             files = output.commit(staged)
-            print("wrote " + ", ".join(shown(str(f)) for f in files))
+            to_stdout("wrote " + ", ".join(shown(str(f)) for f in files))
     except OutputError as exc:
         to_stderr(f"aek run: {shown(str(exc))}")
         return EXIT_USAGE
