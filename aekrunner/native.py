@@ -43,6 +43,8 @@ COMPILED = (
     "aekrunner.runtime.state",
     "aekrunner.runtime.tasks",
     "aekrunner.runtime.trace",
+    "aekrunner.sim.diffdrive",
+    "aekrunner.sim.diffparams",
     "aekrunner.sim.dynamics",
     "aekrunner.sim.heights",
     "aekrunner.sim.params",

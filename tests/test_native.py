@@ -20,7 +20,7 @@ PACKAGE = Path(aekrunner.__file__).resolve().parent
 
 STATUS = """
 import json, sys
-import aekrunner.run.dryrun, aekrunner.sim.robot, aekrunner.runtime.interpret
+import aekrunner.run.dryrun, aekrunner.sim.robot, aekrunner.sim.diffdrive, aekrunner.runtime.interpret
 from aekrunner import native
 files = {m: sys.modules[m].__file__ for m in native.COMPILED if m in sys.modules}
 print(json.dumps({"status": native.status(), "files": files}))
@@ -63,6 +63,9 @@ CASES = [  # (strategy, seed, disturbance, plant): the disturbed runs take every
     ("out_2010.aek", 3, "harsh", "real"),
     ("in_2010.aek", 1, "none", "ideal"),
     ("out_2010.aek", 4, "default", "ideal"),
+    # the differential-drive robot: colour sensor, IMU heading, gear play, grip
+    ("spike_sample.aek", 2, "default", "real"),
+    ("spike_sample.aek", 3, "harsh", "real"),
 ]
 
 

@@ -132,7 +132,7 @@ def dry_run(loaded: Loaded, *, side: str | None = None, seed: int = 1, disturban
         from ..sim.diffdrive import DiffDriveRobot
 
         robot = DiffDriveRobot(cmap, side, seed=seed, disturbance=disturbance, layout=layout,
-                               realtime=realtime, real=plant)
+                               realtime=realtime, real=plant, colour=plan.light.rgb)
     else:
         from ..sim.robot import SimRobot
 
