@@ -62,3 +62,15 @@ def test_the_pages_links_lead_to_files_and_headings():
             headings = re.findall(r"^#+ (.+)$", doc.read_text(encoding="utf-8"), re.M)
             slugs = {re.sub(r"[^\w\- ]", "", h.lower()).replace(" ", "-") for h in headings}
             assert anchor[1:] in slugs, (path, anchor)
+
+
+def test_the_typo_that_lint_catches_is_the_run_that_aborts():
+    from aekrunner.dsl.load import load
+    from aekrunner.run.dryrun import dry_run
+
+    sample = (ROOT / "courses" / "spike_sample.aek").read_text(encoding="utf-8")
+    typo = load(str(ROOT / "courses" / "typo.aek"), sample.replace("color red for 2", "color green for 2"))
+    run = dry_run(typo, seed=1)
+    said = re.search(r"`aek run typo.aek` agrees: `(\w+) \(([^)]+)\)`", PAGE)
+    assert said is not None
+    assert (run.result.result, run.result.reason) == (said.group(1), said.group(2))

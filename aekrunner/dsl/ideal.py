@@ -11,8 +11,10 @@ hue only for a strategy that reads the colour sensor, else the reflection's whit
 A real run can only do worse, so a block whose ideal run already ends on its guard, runs off
 the field or into a wall is a finding (rules L041..L047 read the walk).
 
-The walk claims nothing it cannot place: an end it cannot evaluate ideally (a colour under a
-line trace, a sonar reading that goes on to the next block) stops the walk there. A guard that
+The walk claims nothing it cannot place: an end it cannot evaluate ideally (white, gray or black
+under a line trace, which rides the edge between them; a sonar reading that goes on to the next
+block) stops the walk there. A hue under a trace is paint over the line, met where the line runs
+into it. A guard that
 branches away (a sonar, pitch or gyro alarm) is taken never to fire: in the ideal run nothing
 is in the way. A `time` end is placed only by the speed the block commands, within generous
 bounds, and fires first only when it must.
@@ -29,6 +31,7 @@ from .. import plan as P
 from ..field import Area, PolygonArea
 from .courseline import CourseLine, distance_to_area, segment_inside, stretches
 
+HUES = ("red", "yellow", "green", "blue")  # the colours told by hue (plan.COLOR_NAMES[3:])
 REACH_MM = 50.0  # a trace reaches an area when the line comes this near it (rules' LINE_NEAR_MM)
 SNAP_MM = 60.0  # a trace starting with its sensor this near the line takes the line up there
 BACKWARDS_DEG = 100.0  # a trace facing further than this from the line's direction goes back
@@ -276,6 +279,17 @@ class LineTrack:
                     best = min(best, enter + shift - self.p0)
         return best if best <= self.length else NEVER
 
+    def first(self, world: World, want: str) -> float:
+        """How far on the trace the sensor, on the line, first reads the hue ``want`` (the paint
+        over the line: Paint.color), NEVER within the lap."""
+        n = int(self.length / SAMPLE_MM) + 1
+        for k in range(n + 1):
+            p = self.at(min(k * SAMPLE_MM, self.length))
+            if world.paint.color(p.x, p.y, world.rgb) == want:
+                return p.progress - self.p0 if p.progress is not None and p.progress >= self.p0 \
+                    else min(k * SAMPLE_MM, self.length)
+        return NEVER
+
 
 class Ray:
     """The path of a drive on the floor: from a pose straight along ``heading``, up to
@@ -368,6 +382,11 @@ def _trace_ends(block: P.Block, track: LineTrack, world: World) -> list[End]:
             out.append(End(c, c.distance_mm, c.distance_mm))
         elif isinstance(c, P.TimeEnd):
             out.append(_time_end(c, block, world))
+        elif isinstance(c, P.ColorEnd) and world.rgb and c.color in HUES:
+            # a hue is paint over the line (a circle), read where the trace crosses it; white,
+            # gray and black are the edge's own and stay unplaceable
+            s = track.first(world, c.color)
+            out.append(End(c, s, s, f"no {c.color} on the line ahead" if s == NEVER else ""))
         elif _is_guard(c) and not isinstance(c, P.ColorEnd | P.TurnedEnd):
             out.append(End(c, NEVER, NEVER))  # an alarm: nothing is in the way of the ideal run
         else:

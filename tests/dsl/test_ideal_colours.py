@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from pathlib import Path
 
 import pytest
 
@@ -167,3 +168,45 @@ def test_the_green_mat_reads_black_without_the_colour_sensor_and_green_with_it()
     far = _step(rgb % "black", "b")  # reads the colour sensor: the mat is green, not black
     [black_end] = [e for e in far.ends if isinstance(e.condition, P.ColorEnd)]
     assert black_end.lo > 1300.0  # only at the line of the lap's S-bend, at its top
+
+
+# ---- a trace until a hue: the circle over the line ------------------------------------------
+
+SAMPLE = (Path(__file__).resolve().parents[2] / "courses" / "spike_sample.aek").read_text(encoding="utf-8")
+
+
+def _sample_codes(text: str) -> list[tuple[str, int]]:
+    loaded = load("spike_sample.aek", text)
+    assert loaded.ok, loaded.diagnostics
+    facts, why = map_facts(loaded.strategy, "spike_sample.aek")
+    assert facts is not None, why
+    return [(d.code, d.span.line) for d in lint_loaded(loaded, facts, robot=robot_facts())]
+
+
+def test_a_trace_until_blue_ends_where_the_line_enters_the_circle():
+    step = _step(LIGHT + 'section main {\n  block "b" trace left { speed 30 pd 1 1 target 50 %\n'
+                 '    until { color blue\n' + GUARDED, "b")
+    assert isinstance(step.way.condition, P.ColorEnd)
+    assert 1455.0 - 1e-6 <= step.end.x <= 1455.0 + 4.0 and step.end.y == pytest.approx(700.0)
+
+
+def test_the_samples_ideal_run_walks_the_whole_lap():
+    loaded, facts = _load(SAMPLE.split("course lr_practice l\n", 1)[1])
+    ctx = LintContext(checked=loaded.checked, plan=compile_plan(loaded.checked), map=facts,
+                      values=Values(loaded.checked.symbols, Reporter()))
+    (run,) = ctx.ideal_runs()
+    assert [s.block.name for s in run.steps][-2:] == ["into the goal", "stop"]
+    assert _sample_codes(SAMPLE) == []
+
+
+@pytest.mark.parametrize(("edit", "line_of"), [
+    # a colour that no circle ahead has: the guard ends the block, as the dry run's abort does
+    (("color red for 2", "color green for 2"), 'distance 2300 mm -> abort "missed the red circle"'),
+    # the blue circle lies behind the robot: only next lap, beyond the guard
+    (("color yellow for 2  # through the gate, down the left-hand straight", "color blue for 2"),
+     'distance 3800 mm -> abort "missed the yellow circle"'),
+])
+def test_a_trace_until_a_colour_it_never_meets_is_l041(edit, line_of):
+    text = SAMPLE.replace(*edit)
+    line = text.splitlines().index(next(x for x in text.splitlines() if line_of in x)) + 1
+    assert ("L041", line) in _sample_codes(text)
