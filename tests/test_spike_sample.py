@@ -65,3 +65,18 @@ def test_l_and_r_laps_are_mirror_images():
     left, right = (dry_run(SAMPLE, side=side, seed=1) for side in ("l", "r"))
     assert [b["name"] for b in left.result.blocks] == [b["name"] for b in right.result.blocks]
     assert abs(left.result.t_end_ms - right.result.t_end_ms) < 500
+
+
+def test_the_trace_of_a_colour_run_has_the_colour_sensors_readings(tmp_path):
+    from aekrunner.run.dryrun import write_run
+
+    run = dry_run(SAMPLE, seed=1)
+    write_run(tmp_path, run, plots=False)
+    header, *rows = (tmp_path / "trace.csv").read_text(encoding="utf-8").splitlines()
+    fields = header.split(",")
+    assert fields[-3:] == ["hue", "saturation", "brightness"]
+    cols = run.result.trace.columns
+    k = cols["t_ms"].index(run.result.blocks[0]["end_ms"])  # on the blue circle
+    assert 180.0 <= cols["hue"][k] <= 260.0 and cols["saturation"][k] >= 35.0
+    on_band = cols["t_ms"].index(0)
+    assert cols["saturation"][on_band] < 35.0  # the start: on the line's edge, grey

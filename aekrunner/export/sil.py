@@ -29,7 +29,7 @@ from .. import plan as P
 from ..runtime.hal import Robot
 from ..runtime.interpret import MAX_HOPS, MAX_RESTARTS, RunResult, SupervisorTask
 from ..runtime.tasks import BalanceTask, DriveTask, LightTask, LocalizationTask, PartitionTask
-from ..runtime.trace import SAMPLE_FIELDS, Trace, TraceTask
+from ..runtime.trace import COLOUR_FIELDS, SAMPLE_FIELDS, Trace, TraceTask
 from . import cbuild
 from .csource import HEADER, PLAN_SYMBOL, SOURCE, plan_source
 from .cstructs import (
@@ -156,7 +156,8 @@ class CInterpreter:
         self.correction_names = _names(c.correction_names, c.n_corrections)
         self.time_limit_ms, self.sample_ms, self.timing = time_limit_ms, sample_ms, timing
         self.monitor, self.truth = monitor, truth
-        self.trace = Trace(truth_fields)
+        colour = plan.light.rgb  # the colour sensor's readings in the trace, as Interpreter's
+        self.trace = Trace((*COLOUR_FIELDS, *truth_fields) if colour else truth_fields)
         self.start_pose = start_pose
         self.buf = ctypes.create_string_buffer(self.lib.aek_runtime_sizeof())
         self.state = CState.from_buffer(self.buf)  # aek_runtime starts with its aek_state
@@ -218,9 +219,10 @@ class CInterpreter:
 
     def _add_host_tasks(self) -> None:
         state, add = self.state, self.trace.rows.append
-        fields = SAMPLE_FIELDS[2:]
+        colour = self.plan.light.rgb
+        fields = SAMPLE_FIELDS[2:] + (COLOUR_FIELDS if colour else ())
         truth, lib, buf = self.truth, self.lib, self.buf
-        extra = len(self.trace.fields) - len(SAMPLE_FIELDS)
+        extra = len(self.trace.fields) - len(SAMPLE_FIELDS) - (len(COLOUR_FIELDS) if colour else 0)
         if truth is None and extra:
             raise ValueError("the trace has ground-truth fields but no truth source")
         if truth is not None and len(tuple(truth())) != extra:

@@ -17,7 +17,9 @@ TRUTH_FIELDS = ("true_x", "true_y", "true_heading", "pitch_deg", "speed_mm_s")
 CSV_FIELDS = ("t_ms", "block", "true_x", "true_y", "true_heading", "x", "y", "heading", "pitch_deg",
               "speed_mm_s", "distance", "forward", "turn", "pwm_offset", "pwm_left", "pwm_right",
               "light_raw", "light_smooth", "color", "gyro", "sonar_mm", "battery_mv",
-              "enc_left", "enc_right")
+              "enc_left", "enc_right", "hue", "saturation", "brightness")
+"""trace.csv's columns, those the run has: the colour sensor's last three only when the plan
+reads it."""
 
 
 def localisation_errors(result: RunResult) -> list[float]:

@@ -25,7 +25,7 @@ from .partition import PartitionSearch
 from .scheduler import Scheduler, Task
 from .state import SharedState
 from .tasks import BalanceTask, DriveTask, LightTask, LocalizationTask, PartitionTask
-from .trace import Trace, TraceTask
+from .trace import COLOUR_FIELDS, Trace, TraceTask
 
 MAX_HOPS = 1000
 """Branches taken in a row without starting a block before the run is stopped as a loop."""
@@ -135,7 +135,8 @@ class Interpreter:
         mixer = Balancer(balancer_params(prof)) if MIXERS[prof.drive] is Balancer else DirectDrive()
         self.drive_stage = Drive()
         self.search = PartitionSearch()
-        self.trace = Trace(truth_fields)
+        colour = plan.light.rgb  # the colour sensor's readings in the trace too
+        self.trace = Trace((*COLOUR_FIELDS, *truth_fields) if colour else truth_fields)
         imu = prof.heading == "imu"
         self.localization = LocalizationTask(self.odometry, imu=imu)
         self.drive = DriveTask(self._on_end, period_ms=DRIVE_PERIOD_MS)
@@ -147,7 +148,7 @@ class Interpreter:
             self.localization,
             PartitionTask(self.search),
             self.drive,
-            TraceTask(self.trace, lambda: self.current, truth, period_ms=sample_ms),
+            TraceTask(self.trace, lambda: self.current, truth, period_ms=sample_ms, colour=colour),
             SupervisorTask(self),
         ]
         self.scheduler = Scheduler(robot, self.state, tasks, timing=timing)

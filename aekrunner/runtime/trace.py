@@ -18,6 +18,9 @@ SAMPLE_FIELDS: tuple[str, ...] = (
     "battery_mv", "enc_left", "enc_right",
 )
 _STATE_FIELDS = SAMPLE_FIELDS[2:]
+COLOUR_FIELDS: tuple[str, ...] = ("hue", "saturation", "brightness")
+"""Sampled after the others by a run whose plan reads the colour sensor (`plan.light.rgb`): what a
+team calibrates its hue ranges from. Other runs' traces keep their columns."""
 
 
 class Trace:
@@ -56,19 +59,22 @@ class TraceTask(Task):
     """Samples the shared state (and the backend's ground truth, if given) every period."""
 
     name = "trace"
-    reads = ("time_ms",) + _STATE_FIELDS
+    reads = ("time_ms",) + _STATE_FIELDS + COLOUR_FIELDS
     writes = ()
 
     def __init__(self, trace: Trace, current_block: Callable[[], int],
                  truth: Callable[[], Sequence[float]] | None = None, *, period_ms: int = 10,
-                 priority: int = -10) -> None:
+                 priority: int = -10, colour: bool = False) -> None:
         super().__init__(period_ms, priority)
         self.trace = trace
         self.current_block = current_block
         self.truth = truth
-        self._state = attrgetter(*_STATE_FIELDS)
+        sampled = _STATE_FIELDS + COLOUR_FIELDS if colour else _STATE_FIELDS
+        if colour and trace.fields[len(SAMPLE_FIELDS):len(SAMPLE_FIELDS) + 3] != COLOUR_FIELDS:
+            raise ValueError("a trace of the colour sensor has its fields after the state's")
+        self._state = attrgetter(*sampled)
         self._add = trace.rows.append
-        self._extra = len(trace.fields) - len(SAMPLE_FIELDS)
+        self._extra = len(trace.fields) - len(SAMPLE_FIELDS) - (len(COLOUR_FIELDS) if colour else 0)
 
     def start(self) -> None:
         if self.truth is None:
