@@ -610,14 +610,6 @@ def random_odometry_session(r: random.Random, py: Odometry, c: CO, n: int = 200)
         same_odometry(py, c, f"step {k}")
 
 
-@given(st.floats(0.5, 100.0), st.floats(10.0, 500.0), st.tuples(*[st.floats(-5000.0, 5000.0)] * 3), seeds)
-@props(150)
-def test_odometry_matches_python_over_200_steps(lib, radius, tread, pose, seed):
-    py, c = odometry_pair(lib, radius, tread, pose)
-    same_odometry(py, c, "init")
-    random_odometry_session(random.Random(seed), py, c)
-
-
 @given(st.tuples(*[wild] * 5), st.lists(st.tuples(wild, wild), max_size=20),
        st.tuples(st.none() | wild, st.none() | wild, st.none() | wild))
 @props(300)
@@ -704,11 +696,14 @@ def random_yaw_session(r: random.Random, py: Odometry, c: CO, n: int = 200) -> N
         same_odometry(py, c, f"step {k}")
 
 
+@pytest.mark.parametrize("session", [random_odometry_session, random_yaw_session],
+                         ids=["update", "update_yaw"])
 @given(st.floats(0.5, 100.0), st.floats(10.0, 500.0), st.tuples(*[st.floats(-5000.0, 5000.0)] * 3), seeds)
 @props(150)
-def test_odometry_update_yaw_matches_python_over_200_steps(lib, radius, tread, pose, seed):
+def test_odometry_matches_python_over_200_steps(lib, session, radius, tread, pose, seed):
     py, c = odometry_pair(lib, radius, tread, pose)
-    random_yaw_session(random.Random(seed), py, c)
+    same_odometry(py, c, "init")
+    session(random.Random(seed), py, c)
 
 
 @given(st.tuples(st.floats(0.5, 100.0), st.floats(10.0, 500.0), wild, wild, wild),
