@@ -455,9 +455,9 @@ COMMANDS = (
       "(docs/map.md). Exit 0 when written, 1 when the drawing has errors, 2 on a usage error or "
       "a file that cannot be read or written.")),
     ("calibrate", cmd_calibrate, _calibrate_options,
-     "light thresholds or odometry parameters from logs",
-     ("Compute the light calibration or fit the wheel radius and half tread from logs, and print "
-      "the snippet for the strategy (docs/calibrate.md).")),
+     "light thresholds, colour hue ranges or odometry parameters from logs",
+     ("Compute the light calibration or the colour sensor's hue ranges, or fit the wheel radius "
+      "and half tread, from logs, and print the snippet for the strategy (docs/calibrate.md).")),
     ("view", cmd_view, _view_options,
      "write the course viewer: map, strategy and run as one HTML page",
      ("Write one self-contained HTML page (no server, no network): the map to scale with a "

@@ -181,6 +181,7 @@ INPUT_COMMANDS = {
     "ast": ("ast",),
     "view": ("view",),
     "calibrate light": ("calibrate", "light"),
+    "calibrate color": ("calibrate", "color"),
     "calibrate odometry": ("calibrate", "odometry"),
     "run --map": ("run", str(DATA / "garage.aek"), "--time-limit", "1", "--no-plots", "--map"),
 }

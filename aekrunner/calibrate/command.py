@@ -1,9 +1,10 @@
-"""`aek calibrate light` and `aek calibrate odometry` on the command line.
+"""`aek calibrate light`, `aek calibrate color` and `aek calibrate odometry` on the command line.
 
 Exit status: 0 when the calibration is sound and its snippet is printed; 1 when it was computed
-but is not to be trusted (gray not between white and black, noise too high, a fit that does not
-converge or cannot tell the parameters apart: the snippet is still printed, with the problems on
-stderr); 2 on a usage error or a log that cannot be read (file, line and column named).
+but is not to be trusted (gray not between white and black, noise too high, a sample the printed
+hue ranges would misread, a fit that does not converge or cannot tell the parameters apart: the
+snippet is still printed, with the problems on stderr); 2 on a usage error or a log that cannot be
+read (file, line and column named).
 """
 
 from __future__ import annotations
@@ -30,6 +31,19 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
                            help=f"in an `aek run` trace: the block that stood over {s}, by name, "
                                 f"or as SECTION.\"NAME\" when two sections have a block of that "
                                 f"name (default: `{s}`)")
+    color = sub.add_parser("color", help="the colour sensor's hue ranges, least saturation and "
+                                          "brightness",
+                           description="Colour calibration from colour-sensor samples over red, "
+                                       "yellow, green, blue (any of them) and white: a "
+                                       "`surface,r,g,b` or `surface,hue,saturation,brightness` CSV "
+                                       "file, or an `aek run` directory or trace.csv whose blocks "
+                                       "stood over each surface.")
+    color.add_argument("log", metavar="LOG")
+    for s in ("red", "yellow", "green", "blue", "white"):
+        color.add_argument(f"--{s}", metavar="NAME",
+                           help=f"in an `aek run` trace: the block that stood over {s}, by name, "
+                                f"or as SECTION.\"NAME\" when two sections have a block of that "
+                                f"name (default: `{s}`, if the run has such a block)")
     odo = sub.add_parser("odometry", help="fit the wheel radius and the half tread",
                          description="Fit the wheel radius and half tread by least squares from "
                                      "the encoder log of a run and the known coordinates of the "
@@ -58,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
     from .logs import LogError
 
     try:
-        return light(args) if args.what == "light" else odometry(args)
+        return {"light": light, "color": color, "odometry": odometry}[args.what](args)
     except LogError as exc:
         return _fail(str(exc))
 
@@ -68,6 +82,16 @@ def light(args: argparse.Namespace) -> int:
 
     path = Path(args.log)
     samples = read_samples(path, {"white": args.white, "black": args.black, "gray": args.gray})
+    cal = calibrate(samples)
+    print(snippet(cal, path.name))
+    return _problems(cal.problems)
+
+
+def color(args: argparse.Namespace) -> int:
+    from .color import SURFACES, calibrate, read_samples, snippet
+
+    path = Path(args.log)
+    samples = read_samples(path, {s: getattr(args, s) for s in SURFACES})
     cal = calibrate(samples)
     print(snippet(cal, path.name))
     return _problems(cal.problems)

@@ -14,8 +14,7 @@ import math
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from ..dsl.suggest import did_you_mean
-from .logs import LogError, Parser, check_log_file, choice, number, read_events, read_table, run_dir_files
+from .logs import LogError, Parser, block_surfaces, check_log_file, choice, number, read_table, run_dir_files
 
 SURFACES = ("white", "gray", "black")
 MIN_SAMPLES = 5
@@ -95,23 +94,15 @@ def read_samples(path: Path, blocks: dict[str, str | None] | None = None) -> dic
     if "light_raw" in [h.strip() for h in header.split(",")]:
         given = {s: b for s, b in (blocks or {}).items() if b is not None}
         rows = read_table(path, ("block", "light_raw"), parse={"block": str, "light_raw": RAW})
-        indexed = all(_is_index(r["block"]) for r in rows)
-        by_block: dict[str, str] = {}
-        if indexed:
-            names = run_blocks(path)
-            for s in SURFACES:
-                keys = resolve_block(given.get(s, s), names, path, required=s in given or s != "gray")
-                by_block.update({str(k): s for k in keys})
-            wanted = ", ".join(f"`{given.get(s, s)}`" for s in SURFACES if s in by_block.values())
-        else:
-            by_block = {given.get(s, s): s for s in SURFACES}
-            wanted = ", ".join(f"`{b}`" for b in by_block)
+        by_block, wanted, _ = block_surfaces(path, rows, SURFACES, given,
+                                          optional=lambda s: s not in given and s == "gray")
         for row in rows:
             surface = by_block.get(row["block"])
             if surface is not None:
                 out.setdefault(surface, []).append(row["light_raw"])
         if not out:
-            raise LogError(f"{path}: no sample was taken in a block named {wanted} (use "
+            names = ", ".join(f"`{b}`" for b in wanted)
+            raise LogError(f"{path}: no sample was taken in a block named {names} (use "
                            "--white/--black/--gray BLOCK to say which block stood over which "
                            "surface)")
     else:
@@ -125,69 +116,6 @@ def read_samples(path: Path, blocks: dict[str, str | None] | None = None) -> dic
         raise LogError(f"{path}: {len(out['gray'])} samples over gray; at least {MIN_SAMPLES} are "
                        "needed (or none, for no gray marker)")
     return out
-
-
-def _is_index(cell: object) -> bool:
-    return isinstance(cell, str) and cell.lstrip("-").isdigit()
-
-
-def run_blocks(trace: Path) -> dict[tuple[str, str], set[int]]:
-    """The blocks of the run that wrote ``trace``: (section, name) -> the plan indices its rows
-    carry in the `block` column, from the `block_start` events of events.jsonl beside it.
-
-    A block's rows are those from its block_start event up to the next one."""
-    events = trace.parent / "events.jsonl"
-    if not events.is_file():
-        raise LogError(f"{trace}: the `block` column holds plan indices, and there is no "
-                       f"events.jsonl beside it to name the blocks (give the `aek run --out` "
-                       "directory as it was written)")
-    starts = [e for e in read_events(events, "block_start")
-              if isinstance(e.get("t_ms"), (int, float)) and isinstance(e.get("block"), str)]
-    times, index = [], []
-    for r in read_table(trace, ("t_ms", "block"), parse={"block": int}):
-        times.append(r["t_ms"])
-        index.append(r["block"])
-    out: dict[tuple[str, str], set[int]] = {}
-    k = 0
-    for n, ev in enumerate(starts):
-        end = starts[n + 1]["t_ms"] if n + 1 < len(starts) else math.inf
-        key = (str(ev.get("section", "")), ev["block"])
-        out.setdefault(key, set())
-        while k < len(times) and times[k] < ev["t_ms"]:
-            k += 1
-        j = k
-        while j < len(times) and times[j] < end:
-            if index[j] >= 0:
-                out[key].add(index[j])
-            j += 1
-    return out
-
-
-def _label(section: str, name: str) -> str:
-    return f'{section}."{name}"'
-
-
-def resolve_block(spec: str, blocks: dict[tuple[str, str], set[int]], where: Path,
-                  required: bool = True) -> set[int]:
-    """The plan indices of the block ``spec`` names: `NAME`, or `SECTION."NAME"` (or
-    `SECTION.NAME`) when the name occurs in more than one section."""
-    hits = [k for k in blocks if k[1] == spec]
-    if not hits and "." in spec:
-        section, _, name = spec.partition(".")
-        if len(name) >= 2 and name[0] == name[-1] == '"':
-            name = name[1:-1]
-        hits = [k for k in blocks if k == (section, name)]
-    if len(hits) > 1:
-        raise LogError(f"{where}: block `{spec}` is in more than one section of the run; say which: "
-                       + ", ".join(f"`{_label(*k)}`" for k in sorted(hits)))
-    if not hits:
-        if not required:
-            return set()
-        names = sorted({n for _, n in blocks})
-        hint = did_you_mean(spec, names)
-        raise LogError(f"{where}: the run has no block `{spec}`" + (f"; {hint}" if hint else "")
-                       + " (its blocks: " + (", ".join(f"`{n}`" for n in names) or "none") + ")")
-    return blocks[hits[0]]
 
 
 def _level(xs: list[float]) -> Level:

@@ -11,6 +11,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from ..dsl.suggest import did_you_mean
+
 
 class LogError(ValueError):
     """A log that cannot be used; the message names the file, the line and the field."""
@@ -155,6 +157,104 @@ def run_dir_files(path: Path) -> tuple[Path, Path, dict]:
     except RecursionError:
         raise LogError(f"{summary}: cannot be read as JSON (it is nested too deeply)") from None
     return trace, events, data
+
+
+def is_index(cell: object) -> bool:
+    return isinstance(cell, str) and cell.lstrip("-").isdigit()
+
+
+def run_blocks(trace: Path) -> dict[tuple[str, str], set[int]]:
+    """The blocks of the run that wrote ``trace``: (section, name) -> the plan indices its rows
+    carry in the `block` column, from the `block_start` events of events.jsonl beside it.
+
+    A block's rows are those from its block_start event up to the next one."""
+    events = trace.parent / "events.jsonl"
+    if not events.is_file():
+        raise LogError(f"{trace}: the `block` column holds plan indices, and there is no "
+                       f"events.jsonl beside it to name the blocks (give the `aek run --out` "
+                       "directory as it was written)")
+    starts = [e for e in read_events(events, "block_start")
+              if isinstance(e.get("t_ms"), (int, float)) and isinstance(e.get("block"), str)]
+    times, index = [], []
+    for r in read_table(trace, ("t_ms", "block"), parse={"block": int}):
+        times.append(r["t_ms"])
+        index.append(r["block"])
+    out: dict[tuple[str, str], set[int]] = {}
+    k = 0
+    for n, ev in enumerate(starts):
+        end = starts[n + 1]["t_ms"] if n + 1 < len(starts) else math.inf
+        key = (str(ev.get("section", "")), ev["block"])
+        out.setdefault(key, set())
+        while k < len(times) and times[k] < ev["t_ms"]:
+            k += 1
+        j = k
+        while j < len(times) and times[j] < end:
+            if index[j] >= 0:
+                out[key].add(index[j])
+            j += 1
+    return out
+
+
+def _label(section: str, name: str) -> str:
+    return f'{section}."{name}"'
+
+
+def resolve_block(spec: str, blocks: dict[tuple[str, str], set[int]], where: Path,
+                  required: bool = True) -> set[int]:
+    """The plan indices of the block ``spec`` names: `NAME`, or `SECTION."NAME"` (or
+    `SECTION.NAME`) when the name occurs in more than one section."""
+    hits = [k for k in blocks if k[1] == spec]
+    if not hits and "." in spec:
+        section, _, name = spec.partition(".")
+        if len(name) >= 2 and name[0] == name[-1] == '"':
+            name = name[1:-1]
+        hits = [k for k in blocks if k == (section, name)]
+    if len(hits) > 1:
+        raise LogError(f"{where}: block `{spec}` is in more than one section of the run; say which: "
+                       + ", ".join(f"`{_label(*k)}`" for k in sorted(hits)))
+    if not hits:
+        if not required:
+            return set()
+        names = sorted({n for _, n in blocks})
+        hint = did_you_mean(spec, names)
+        raise LogError(f"{where}: the run has no block `{spec}`" + (f"; {hint}" if hint else "")
+                       + " (its blocks: " + (", ".join(f"`{n}`" for n in names) or "none") + ")")
+    return blocks[hits[0]]
+
+
+def block_surfaces(trace: Path, rows: list[dict], surfaces: tuple[str, ...], given: dict[str, str],
+                   optional: Callable[[str], bool]) -> tuple[dict[str, str], list[str], list[str]]:
+    """Which surface the samples of each block of a trace stood over: (the `block` cell -> its
+    surface, the block names looked for, the names of the trace's blocks).
+
+    ``given`` maps a surface to the block named for it (`NAME` or `SECTION."NAME"`); a surface
+    not in it is looked for in the block named like it. ``optional(surface)`` says whether the
+    trace may lack that block. In a trace written by `aek run` the `block` column is the plan
+    index of the block, resolved through the run's `block_start` events (``run_blocks``); a trace
+    whose `block` column holds names (a log made by hand) is matched by name."""
+    by_block: dict[str, str] = {}
+    if all(is_index(r["block"]) for r in rows):
+        blocks = run_blocks(trace)
+        known = sorted({n for _, n in blocks})
+        for s in surfaces:
+            spec = given.get(s, s)
+            keys = resolve_block(spec, blocks, trace, required=not optional(s))
+            for k in keys:
+                other = by_block.get(str(k))
+                if other is not None and other != s:
+                    raise LogError(f"{trace}: block `{spec}` is named for both {other} and {s}; a "
+                                   "block stands over one surface")
+                by_block[str(k)] = s
+    else:
+        known = sorted({str(r["block"]) for r in rows})
+        for s in surfaces:
+            spec = given.get(s, s)
+            if spec in by_block and by_block[spec] != s:
+                raise LogError(f"{trace}: block `{spec}` is named for both {by_block[spec]} and {s}; "
+                               "a block stands over one surface")
+            by_block.setdefault(spec, s)
+    wanted = [given.get(s, s) for s in surfaces if s in by_block.values()]
+    return by_block, wanted, known
 
 
 def read_events(path: Path, kind: str) -> list[dict]:
