@@ -24,6 +24,8 @@ from ..dsl.hints import asked_dimension
 from ..dsl.places import Places
 from ..dsl.suggest import fold
 from ..dsl.units import DIMENSION_WORDS, UNITS, UNITS_OF
+from ..dsl.validate import PRESETS
+from ..plan import BUILTIN_PROFILES
 from .expect import Expected, expected
 from .facts import area_text, facts, point_text, resolved_text
 from .keywords import KEYWORDS
@@ -31,7 +33,8 @@ from .keywords import KEYWORDS
 if TYPE_CHECKING:
     from .analysis import Analysis
 
-KINDS = ("keyword", "unit", "section", "block", "const", "correction", "profile", "observation", "place")
+KINDS = ("keyword", "unit", "section", "block", "const", "correction", "profile", "observation", "place",
+         "preset")
 
 _IDENT = re.compile(r"(?!\d)\w+")
 _WORD_END = re.compile(r"\w*$")
@@ -216,7 +219,12 @@ def _named(names: _Names, exp: Expected, text: str, end: int) -> list[Item]:
     if last == "CORRECT" or (last == "COMMA" and "NUMBER" not in accepts):  # `correct A, B`
         return [Item(n, "correction", d, n) for n, d in names.corrections]
     if last == "EXTENDS":
-        return [Item(n, "profile", d, n) for n, d in names.profiles]
+        own = [Item(n, "profile", d, n) for n, d in names.profiles]
+        return own + [Item(n, "profile", "built in", n) for n in BUILTIN_PROFILES
+                      if n not in {p for p, _ in names.profiles}]
+    preset = _words().get(last or "")
+    if preset in PRESETS and keyword_terminals()["by"] not in accepts:  # `drive direct`; not a
+        return [Item(w, "preset", f"`{preset}`", w) for w in PRESETS[preset]]  # correction's heading
     if "NOT" in accepts:  # a decision's condition
         return [Item(n, "observation", d, n) for n, d in names.observations.items()]
     if "NUMBER" in accepts or "MAP" in accepts:  # a value

@@ -393,7 +393,7 @@ COMPLETION_KINDS = {"keyword": T.CompletionItemKind.Keyword, "unit": T.Completio
                     "section": T.CompletionItemKind.Module, "block": T.CompletionItemKind.Function,
                     "const": T.CompletionItemKind.Constant, "correction": T.CompletionItemKind.Value,
                     "profile": T.CompletionItemKind.Struct, "observation": T.CompletionItemKind.EnumMember,
-                    "place": T.CompletionItemKind.Reference}
+                    "place": T.CompletionItemKind.Reference, "preset": T.CompletionItemKind.EnumMember}
 
 
 @server.feature(T.TEXT_DOCUMENT_COMPLETION,

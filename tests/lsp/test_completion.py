@@ -14,9 +14,11 @@ from aekrunner.dsl import ast as A
 from aekrunner.dsl import text as T
 from aekrunner.dsl.grammar import drain_comments, keyword_terminals, parser
 from aekrunner.dsl.units import UNITS
+from aekrunner.dsl.validate import PRESETS
 from aekrunner.lsp.analysis import Context, analyse
 from aekrunner.lsp.completion import KINDS, complete, word_start
 from aekrunner.lsp.expect import expected
+from aekrunner.plan import BUILTIN_PROFILES
 
 CONDITIONS = {"area", "distance", "time", "color", "step", "turned", "sonar", "pitch"}
 
@@ -135,7 +137,7 @@ def test_after_map_dot_the_places_alone():
 
 def test_extends_gives_the_profiles():
     text = cut("robot_2010.aek", r"extends (sim)")
-    assert labels(at_end(text, name="robot_2010.aek")) == ["sim", "実機1号", "real"]
+    assert labels(at_end(text, name="robot_2010.aek")) == ["sim", "実機1号", "real", "nxt", "spike_rehacks"]
 
 
 def test_a_decision_gives_the_observations():
@@ -248,6 +250,7 @@ def test_restarting_at_a_boundary_takes_what_the_whole_parse_takes(name, spot):
 def _allowed(name: str) -> set[str]:
     a = analysed(name)
     words = {w for w in keyword_terminals() if re.fullmatch(r"(?!\d)\w+", w)} | set(UNITS)
+    words |= {w for preset in PRESETS.values() for w in preset} | set(BUILTIN_PROFILES)
     secs = sections(name)
     out = words | set(secs)
     for s in secs.values():
@@ -279,3 +282,22 @@ def test_completion_never_raises_and_offers_only_keywords_units_and_defined_name
             assert item.kind in KINDS
             assert item.label in allowed, item
             assert item.insert_text == item.label
+
+
+def test_extends_also_gives_the_builtin_profiles():
+    text = 'strategy "s"\nprofile robot extends '
+    items = complete(None, text, *point(text, len(text)))
+    assert [(i.label, i.detail) for i in items] == [("nxt", "built in"), ("spike_rehacks", "built in")]
+
+
+@pytest.mark.parametrize(("key", "words"), [("drive", ["balance", "direct"]), ("gains", ["nxt", "rcx"]),
+                                            ("heading", ["odometry", "imu"])])
+def test_a_preset_key_gives_its_words(key, words):
+    text = f'strategy "s"\nprofile robot {{\n  wheel_radius 28 mm\n  {key} '
+    items = complete(None, text, *point(text, len(text)))
+    assert labels(items)[:len(words)] == words and {i.kind for i in items[:len(words)]} == {"preset"}
+
+
+def test_a_corrections_heading_gives_no_presets():
+    text = 'strategy "s"\ncorrection C {\n  heading '
+    assert "imu" not in labels(complete(None, text, *point(text, len(text))))
