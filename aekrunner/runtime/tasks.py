@@ -102,6 +102,11 @@ class LightTask(Task):
 
     def start(self) -> None:
         self.filter.reset()
+        if self.hues is None:  # the colour sensor is never read: its fields stay at nothing
+            s = self.state
+            s.hue = 0.0
+            s.saturation = 0.0
+            s.brightness = 0.0
 
     def update(self) -> None:
         s = self.state
@@ -120,10 +125,6 @@ class LightTask(Task):
             code = hues.classify(h, sat, v)
             if code >= 0:
                 s.color = code
-        else:
-            s.hue = 0.0
-            s.saturation = 0.0
-            s.brightness = 0.0
 
 
 class LocalizationTask(Task):

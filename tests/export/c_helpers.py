@@ -164,3 +164,27 @@ def check_compiles_alone(source: Path, real_flag: str, folder: Path, calls: Iter
         assert kind not in STATE_KINDS, f"{source.name} has state: {line}"
         if kind == "U":
             assert symbol.startswith("aek_") or symbol in allowed, f"{source.name} calls {line}"
+
+
+SCAN_DECISION = '''
+    strategy "scan"
+    profile fake { drive direct }
+    section look {
+      block "scan" scan left {
+        speed 40
+        range 45 cm
+        detect front from 0 deg to 30 deg
+        detect side from 60 deg to 120 deg
+        until turned 120 deg
+      }
+      decide "route" {
+        when front and not side -> front_only
+        when side or not front -> side_seen
+        otherwise -> finish
+      }
+    }
+    section front_only { block "a" stop { until time 10 ms -> finish } }
+    section side_seen { block "b" stop { until time 10 ms -> finish } }
+'''
+"""A scan left and a decision on what it saw, for the tests that run it on both runtimes: a wall
+ahead or beside the fake robot picks the section."""

@@ -20,6 +20,7 @@ from ctypes import POINTER, c_int, c_int32, c_void_p
 from typing import Any
 
 import pytest
+from c_helpers import SCAN_DECISION
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -375,26 +376,7 @@ def test_trace_and_navigate(lib: ctypes.CDLL) -> None:
 
 
 def test_scan_and_decision(lib: ctypes.CDLL) -> None:
-    text = '''
-        strategy "scan"
-        profile fake { drive direct }
-        section look {
-          block "scan" scan left {
-            speed 40
-            range 45 cm
-            detect front from 0 deg to 30 deg
-            detect side from 60 deg to 120 deg
-            until turned 120 deg
-          }
-          decide "route" {
-            when front and not side -> front_only
-            when side or not front -> side_seen
-            otherwise -> finish
-          }
-        }
-        section front_only { block "a" stop { until time 10 ms -> finish } }
-        section side_seen { block "b" stop { until time 10 ms -> finish } }
-    '''
+    text = SCAN_DECISION
     py = compare(lib, text, tread_mm=162, walls=[((300.0, -500.0), (300.0, 500.0))])
     assert py["sections"] == ["look", "front_only"]
     py = compare(lib, text, tread_mm=162, walls=[((-500.0, 300.0), (500.0, 300.0))])

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from c_helpers import SCAN_DECISION
 
 from aekrunner.common import load_strategy
 from aekrunner.dsl.compile import compile_plan
@@ -170,26 +171,7 @@ def test_sections_branches_and_an_abort_reason() -> None:
 
 
 def test_scan_result_and_decisions() -> None:
-    text = '''
-        strategy "scan"
-        profile fake { drive direct }
-        section look {
-          block "scan" scan left {
-            speed 40
-            range 45 cm
-            detect front from 0 deg to 30 deg
-            detect side from 60 deg to 120 deg
-            until turned 120 deg
-          }
-          decide "route" {
-            when front and not side -> front_only
-            when side or not front -> side_seen
-            otherwise -> finish
-          }
-        }
-        section front_only { block "a" stop { until time 10 ms -> finish } }
-        section side_seen { block "b" stop { until time 10 ms -> finish } }
-    '''
+    text = SCAN_DECISION
     py, _ = both(text, tread_mm=162, walls=[((300.0, -500.0), (300.0, 500.0))])
     scans = py.trace.of_type("scan_result")
     assert scans and scans[0]["observations"] == {"front": True, "side": False} and scans[0]["hits"]

@@ -186,10 +186,16 @@ static void light_update(aek_runtime *rt)
         if (code >= 0) {
             s->color = code;
         }
-    } else {
-        s->hue = 0;
-        s->saturation = 0;
-        s->brightness = 0;
+    }
+}
+
+static void light_start(aek_runtime *rt)
+{
+    aek_moving_average_reset(&rt->light.filter);
+    if (!rt->light.rgb) { /* the colour sensor is never read: its fields stay at nothing */
+        rt->state.hue = 0;
+        rt->state.saturation = 0;
+        rt->state.brightness = 0;
     }
 }
 
@@ -352,7 +358,7 @@ static void task_begin(aek_runtime *rt, int id)
     *task_running(rt, id) = 1;
     switch (id) {
     case AEK_TASK_BALANCE: balance_start(rt); break;
-    case AEK_TASK_LIGHT: aek_moving_average_reset(&rt->light.filter); break;
+    case AEK_TASK_LIGHT: light_start(rt); break;
     case AEK_TASK_LOCALIZATION: localization_start(rt); break;
     case AEK_TASK_PARTITION: rt->partition.seq = rt->state.scan_seq; break;
     default: break; /* drive and host tasks have no start */
